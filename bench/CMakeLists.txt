@@ -1,0 +1,5 @@
+# Benchmarks measure speed; tests never assert wall-clock limits. Not run by ctest.
+find_package(benchmark REQUIRED)
+add_executable(map_index_bench map_index_bench.cpp)
+target_link_libraries(map_index_bench PRIVATE prime_io benchmark::benchmark)
+target_compile_definitions(map_index_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,12 @@
+#pragma once
+// Each file in cli/ contributes its subcommands here; main.cpp lists them for --help.
+#include "args.h"
+
+#include <vector>
+
+namespace prime::cli {
+
+std::vector<CommandSpec> data_commands();   // data ls, data show
+std::vector<CommandSpec> params_commands(); // params
+
+}  // namespace prime::cli

@@ -1,0 +1,29 @@
+#include "param_args.h"
+
+#include "scene/samples.h"
+
+namespace prime::cli {
+
+std::vector<OptionSpec> param_options() {
+  return {
+      {"setting", "av1|av2", "benchmark horizon: av1 = 2 s + 3 s (default), av2 = 5 s + 6 s"},
+      {"param", "name=value", "set a declared tunable (see `prime params`)", true},
+  };
+}
+
+ParamSet params_from_args(const ParsedArgs& args) {
+  ParamSet params = default_params();
+  try {
+    if (const auto setting = args.get("setting")) {
+      const SampleSettings preset = SampleSettings::preset(*setting);
+      params.set("sample.history_s", preset.history_s);
+      params.set("sample.future_s", preset.future_s);
+    }
+    for (const auto& assignment : args.all("param")) params.set_from_assignment(assignment);
+  } catch (const ParamError& e) {
+    throw UsageError(e.what());
+  }
+  return params;
+}
+
+}  // namespace prime::cli

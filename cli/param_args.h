@@ -1,0 +1,13 @@
+#pragma once
+// The options every engine-running command shares: --setting and --param name=value, both
+// checked against the declared tunables.
+#include "args.h"
+#include "params/catalog.h"
+
+namespace prime::cli {
+
+std::vector<OptionSpec> param_options();
+// Starts from the defaults, applies --setting (av1|av2) then each --param in order.
+ParamSet params_from_args(const ParsedArgs& args);
+
+}  // namespace prime::cli

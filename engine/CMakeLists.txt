@@ -1,0 +1,19 @@
+# prime_engine: the pure engine (geometry, map, scene, params, synth...): no files, sockets,
+# GL or HTTP. prime_io: readers and writers for dataset formats, on top of it.
+file(GLOB_RECURSE PRIME_ENGINE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/map/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/params/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
+add_library(prime_engine STATIC ${PRIME_ENGINE_SOURCES})
+target_include_directories(prime_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(prime_engine PUBLIC Eigen3::Eigen)
+
+file(GLOB_RECURSE PRIME_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+add_library(prime_io STATIC ${PRIME_IO_SOURCES})
+target_link_libraries(prime_io PUBLIC prime_engine PRIVATE nlohmann_json::nlohmann_json PkgConfig::SNAPPY)
+if(ZSTD_FOUND)
+  target_link_libraries(prime_io PRIVATE PkgConfig::ZSTD)
+  target_compile_definitions(prime_io PRIVATE PRIME_HAVE_ZSTD=1)
+endif()

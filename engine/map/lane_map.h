@@ -1,0 +1,99 @@
+#pragma once
+// HD map model: lane segments with their topology, drivable areas, and a spatial index.
+#include "geometry/polyline.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace prime {
+
+using LaneId = std::int64_t;
+
+enum class LaneType { Vehicle, Bike, Bus, Pedestrian, Other };
+const char* to_string(LaneType t);
+
+// Whether a neighbouring lane is driven the same way as this one.
+enum class DrivingDirection { Same, Opposite, Unknown };
+const char* to_string(DrivingDirection d);
+
+struct LaneNeighbour {
+  LaneId id = 0;
+  DrivingDirection direction = DrivingDirection::Unknown;
+};
+
+struct LaneSegment {
+  LaneId id = 0;
+  Polyline centerline;
+  Polyline left_boundary;
+  Polyline right_boundary;
+  // True when the source had no centerline and it was computed from the boundaries.
+  bool centerline_from_boundaries = false;
+  std::vector<LaneId> successors;
+  std::vector<LaneId> predecessors;
+  std::optional<LaneNeighbour> left_neighbour;
+  std::optional<LaneNeighbour> right_neighbour;
+  LaneType type = LaneType::Vehicle;
+  bool is_intersection = false;
+};
+
+struct DrivableArea {
+  std::int64_t id = 0;
+  Polyline boundary;  // closed polygon, first vertex not repeated
+};
+
+// A lane found near a query point, measured against its centerline.
+struct LaneHit {
+  LaneId id = 0;
+  double distance = 0.0;   // metres from the query point to the centerline
+  double s = 0.0;          // arc length of the foot point along the centerline
+  double heading = 0.0;    // centerline direction at the foot point, radians
+};
+
+// Immutable once built. The index is a uniform grid of centerline segments, so a query
+// touches only the few cells around the point.
+class LaneMap {
+ public:
+  LaneMap() = default;
+  // Throws std::invalid_argument on duplicate ids or lanes with an empty centerline.
+  LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> drivable_areas);
+
+  const std::vector<LaneSegment>& lanes() const { return lanes_; }
+  const std::vector<DrivableArea>& drivable_areas() const { return areas_; }
+  const LaneSegment* find(LaneId id) const;
+  Bounds bounds() const { return bounds_; }
+
+  // Every lane whose centerline passes within `radius` metres of p, nearest first.
+  std::vector<LaneHit> lanes_within(const Vec2& p, double radius) const;
+
+  // The nearest lane within `max_distance` whose direction at the foot point differs from
+  // `heading` by at most `max_heading_diff` radians.
+  std::optional<LaneHit> nearest_lane(const Vec2& p, double heading, double max_heading_diff,
+                                      double max_distance) const;
+
+  // Inside any drivable-area polygon. Maps without drivable areas answer false.
+  bool on_drivable_area(const Vec2& p) const;
+
+  // Successor/predecessor/neighbour ids that name no lane in this map.
+  std::vector<std::string> dangling_references() const;
+
+ private:
+  struct CellEntry {
+    std::uint32_t lane;
+    std::uint32_t segment;
+  };
+  std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return cx * 1000003LL + cy; }
+  void build_index();
+
+  std::vector<LaneSegment> lanes_;
+  std::vector<DrivableArea> areas_;
+  std::vector<Bounds> area_bounds_;
+  std::unordered_map<LaneId, std::uint32_t> by_id_;
+  std::unordered_map<std::int64_t, std::vector<CellEntry>> grid_;
+  double cell_size_ = 10.0;
+  Bounds bounds_;
+};
+
+}  // namespace prime

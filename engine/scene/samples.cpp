@@ -1,0 +1,107 @@
+#include "scene/samples.h"
+
+#include <cmath>
+
+namespace prime {
+
+const char* to_string(SampleOrigin o) {
+  switch (o) {
+    case SampleOrigin::Focal: return "focal";
+    case SampleOrigin::Scored: return "scored";
+    case SampleOrigin::Window: return "window";
+  }
+  return "window";
+}
+
+std::vector<ParamSpec> SampleSettings::param_specs() {
+  const SampleSettings d;
+  return {
+      {"sample.history_s", d.history_s, 0.5, 10.0, 0.1, "s", "Observed history T_P, current step included (Argoverse 1: 2 s, Argoverse 2: 5 s)"},
+      {"sample.future_s", d.future_s, 0.5, 10.0, 0.1, "s", "Prediction horizon T_F (Argoverse 1: 3 s, Argoverse 2: 6 s)"},
+      {"sample.stride_s", d.stride_s, 0.1, 30.0, 0.1, "s", "Time between consecutive windows cut from long logs"},
+      {"sample.require_full_window", 1.0, 0.0, 1.0, 1.0, "bool", "Only targets observed at every step of history and future"},
+      {"sample.min_displacement_m", d.min_displacement_m, 0.0, 50.0, 0.5, "m", "Leave out targets that never get this far from their first position in the window"},
+      {"sample.official_targets", 1.0, 0.0, 1.0, 1.0, "bool", "In AV2 forecasting scenarios use the focal and scored agents at the official current step"},
+  };
+}
+
+SampleSettings SampleSettings::from(const ParamSet& params) {
+  SampleSettings s;
+  s.history_s = params.get("sample.history_s");
+  s.future_s = params.get("sample.future_s");
+  s.stride_s = params.get("sample.stride_s");
+  s.require_full_window = params.get_bool("sample.require_full_window");
+  s.min_displacement_m = params.get("sample.min_displacement_m");
+  s.official_targets = params.get_bool("sample.official_targets");
+  return s;
+}
+
+SampleSettings SampleSettings::preset(const std::string& name) {
+  SampleSettings s;
+  if (name == "av1") {
+    s.history_s = 2.0;
+    s.future_s = 3.0;
+  } else if (name == "av2") {
+    s.history_s = 5.0;
+    s.future_s = 6.0;
+  } else {
+    throw ParamError("unknown setting '" + name + "' (expected av1 or av2)");
+  }
+  return s;
+}
+
+namespace {
+std::size_t steps_for(double seconds, double dt) {
+  return static_cast<std::size_t>(std::llround(seconds / dt));
+}
+}  // namespace
+
+SampleSelection select_samples(const Scene& scene, const SampleSettings& settings) {
+  SampleSelection out;
+  if (scene.num_steps == 0 || !(scene.dt > 0.0)) return out;
+  const std::size_t history = std::max<std::size_t>(1, steps_for(settings.history_s, scene.dt));
+  const std::size_t future = std::max<std::size_t>(1, steps_for(settings.future_s, scene.dt));
+  if (history + future > scene.num_steps) return out;
+
+  auto consider = [&](const Track& track, std::size_t t0, SampleOrigin origin) {
+    const PredictionSample sample{scene.id, track.id, t0, history, future, origin};
+    // Windows only count agents present at their current step; the rest were never candidates.
+    if (origin == SampleOrigin::Window && !track.valid[t0]) return;
+    if (origin == SampleOrigin::Window && !is_vehicle(track.type)) {
+      ++out.skipped_not_vehicle;
+      return;
+    }
+    const bool complete = track.valid_over(sample.first_step(), sample.last_step());
+    // A prediction needs at least the current position and the final ground truth.
+    const bool usable = track.valid[t0] && track.valid[sample.last_step()];
+    if (!usable || (settings.require_full_window && !complete)) {
+      ++out.skipped_incomplete;
+      return;
+    }
+    if (origin != SampleOrigin::Focal &&
+        track.max_displacement(sample.first_step(), sample.last_step()) < settings.min_displacement_m) {
+      ++out.skipped_static;
+      return;
+    }
+    out.samples.push_back(sample);
+  };
+
+  const bool forecasting = settings.official_targets && scene.focal_track_id && scene.observed_steps > 0;
+  if (forecasting) {
+    const std::size_t t0 = scene.observed_steps - 1;
+    if (t0 + 1 < history || t0 + future >= scene.num_steps) return out;
+    for (const Track& track : scene.tracks) {
+      if (track.role == TrackRole::Focal) consider(track, t0, SampleOrigin::Focal);
+      else if (track.role == TrackRole::Scored) consider(track, t0, SampleOrigin::Scored);
+    }
+    return out;
+  }
+
+  const std::size_t stride = std::max<std::size_t>(1, steps_for(settings.stride_s, scene.dt));
+  for (std::size_t t0 = history - 1; t0 + future < scene.num_steps; t0 += stride) {
+    for (const Track& track : scene.tracks) consider(track, t0, SampleOrigin::Window);
+  }
+  return out;
+}
+
+}  // namespace prime

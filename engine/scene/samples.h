@@ -1,0 +1,54 @@
+#pragma once
+// Prediction samples: which agent to predict, from which step, over which horizon.
+#include "params/param_spec.h"
+#include "scene/scene.h"
+
+#include <string>
+#include <vector>
+
+namespace prime {
+
+enum class SampleOrigin { Focal, Scored, Window };
+const char* to_string(SampleOrigin o);
+
+struct PredictionSample {
+  std::string scene_id;
+  std::string target_id;
+  std::size_t t0 = 0;            // index of the current step (last observed)
+  std::size_t history_steps = 0; // observed steps including t0: [t0 - history_steps + 1, t0]
+  std::size_t future_steps = 0;  // predicted steps: [t0 + 1, t0 + future_steps]
+  SampleOrigin origin = SampleOrigin::Window;
+
+  std::size_t first_step() const { return t0 + 1 - history_steps; }
+  std::size_t last_step() const { return t0 + future_steps; }
+};
+
+struct SampleSettings {
+  double history_s = 2.0;   // T_P
+  double future_s = 3.0;    // T_F
+  double stride_s = 1.0;    // between windows cut from long logs
+  bool require_full_window = true;
+  double min_displacement_m = 3.0;
+  bool official_targets = true;
+
+  static std::vector<ParamSpec> param_specs();
+  static SampleSettings from(const ParamSet& params);
+  // The two benchmark settings: "av1" (2 s + 3 s) and "av2" (5 s + 6 s).
+  static SampleSettings preset(const std::string& name);
+};
+
+struct SampleSelection {
+  std::vector<PredictionSample> samples;
+  // Candidate windows left out, by reason, so reports can say what was dropped.
+  std::size_t skipped_not_vehicle = 0;
+  std::size_t skipped_incomplete = 0;
+  std::size_t skipped_static = 0;
+};
+
+// AV2 forecasting scenes (those with a focal track and official observed steps) give their
+// focal and scored agents at the official current step; only the focal track is kept even
+// when it barely moves, since the benchmark itself chose it. Other scenes give one sample
+// per vehicle and window, windows every stride_s.
+SampleSelection select_samples(const Scene& scene, const SampleSettings& settings);
+
+}  // namespace prime

@@ -1,0 +1,25 @@
+include(GoogleTest)
+
+# One executable per tree folder (tests mirror the source tree); every *_test.cpp in the
+# folder belongs to it, so adding a test file needs no edit here.
+function(prime_test_folder name folder)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             PRIME_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
+endfunction()
+
+prime_test_folder(engine_tests engine prime_engine)
+prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
+prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
+if(TARGET cli_tests)
+  add_dependencies(cli_tests prime)
+  target_compile_definitions(cli_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
+endif()

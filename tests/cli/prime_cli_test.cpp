@@ -1,0 +1,148 @@
+// Runs the real `prime` binary the way users and scripts do.
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using prime::testing::read_file;
+using prime::testing::scratch_dir;
+using prime::testing::write_file;
+
+struct CliRun {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run_prime(const std::string& args) {
+  const fs::path err_file = fs::path(PRIME_BINARY_DIR) / "test-scratch" / "cli_stderr.txt";
+  fs::create_directories(err_file.parent_path());
+  const std::string cmd = std::string(PRIME_EXE) + " " + args + " 2>" + err_file.string();
+  CliRun r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) r.out.append(buf, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.err = read_file(err_file);
+  return r;
+}
+
+TEST(PrimeCli, HelpListsEverySubcommandAndEachHasItsOwnHelp) {
+  const CliRun help = run_prime("--help");
+  EXPECT_EQ(help.status, 0);
+  for (const char* cmd : {"data ls", "data show", "params"}) {
+    EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
+    const CliRun sub = run_prime(std::string(cmd) + " --help");
+    EXPECT_EQ(sub.status, 0) << cmd;
+    EXPECT_NE(sub.out.find("usage: prime " + std::string(cmd)), std::string::npos) << sub.out;
+  }
+}
+
+TEST(PrimeCli, UsageErrorsExitTwoWithAMessage) {
+  CliRun r = run_prime("data ls --nope");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown option --nope"), std::string::npos) << r.err;
+  r = run_prime("data ls");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--data"), std::string::npos) << r.err;
+  r = run_prime("frobnicate");
+  EXPECT_EQ(r.status, 2);
+  r = run_prime("data ls --data . --param sample.history_s=99");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("outside [0.5, 10]"), std::string::npos) << r.err;
+}
+
+TEST(PrimeCli, ParamsJsonListsDeclaredTunables) {
+  const CliRun r = run_prime("params --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json list = json::parse(r.out);
+  ASSERT_TRUE(list.is_array());
+  bool found = false;
+  for (const auto& p : list) {
+    for (const char* key : {"name", "default", "min", "max", "step", "unit", "doc"}) EXPECT_TRUE(p.contains(key));
+    found |= p["name"] == "sample.history_s";
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(PrimeCli, DataLsListsEverySharedScene) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const CliRun r = run_prime("data ls --json --data " + data.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json list = json::parse(r.out);
+  ASSERT_EQ(list.size(), 20u);
+  std::map<std::string, int> formats;
+  for (const auto& s : list) {
+    for (const char* key : {"id", "format", "lanes", "tracks", "duration_s", "samples"}) ASSERT_TRUE(s.contains(key));
+    ++formats[s["format"].get<std::string>()];
+    if (s["id"] == "0a1e6f0a-1817-4a98-b02e-db8c9327d151") {
+      EXPECT_EQ(s["lanes"], 71);
+      EXPECT_EQ(s["tracks"], 58);
+      EXPECT_NEAR(s["duration_s"].get<double>(), 10.9, 1e-9);
+    }
+  }
+  EXPECT_EQ(formats["commonroad"], 17);
+  EXPECT_EQ(formats["av2-sensor"], 2);
+  EXPECT_EQ(formats["av2-forecasting"], 1);
+
+  const CliRun text = run_prime("data ls --data " + data.string());
+  EXPECT_EQ(text.status, 0);
+  EXPECT_NE(text.out.find("20 scenes, 0 failed"), std::string::npos) << text.out;
+}
+
+TEST(PrimeCli, DataShowPrintsOneSceneWithItsSamplesInBothSettings) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const std::string id = "0a1e6f0a-1817-4a98-b02e-db8c9327d151";
+  for (const char* setting : {"av1", "av2"}) {
+    const CliRun r = run_prime("data show --data " + data.string() + " --scene " + id + " --setting " + setting);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json scene = json::parse(r.out);
+    EXPECT_EQ(scene["focal_track_id"], "138951");
+    EXPECT_EQ(scene["num_steps"], 110);
+    ASSERT_FALSE(scene["samples"].empty());
+    EXPECT_EQ(scene["samples"][0]["target"], "138951");
+    EXPECT_EQ(scene["samples"][0]["t0"], 49);
+    EXPECT_EQ(scene["samples"][0]["future_steps"], std::string(setting) == "av1" ? 30 : 60);
+  }
+  const CliRun missing = run_prime("data show --data " + data.string() + " --scene nope");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("no scene 'nope'"), std::string::npos);
+}
+
+TEST(PrimeCli, ABadSceneIsReportedAndTheRestStillLoad) {
+  const fs::path dir = scratch_dir("cli_bad_scene");
+  const std::string header =
+      "observed,track_id,object_type,object_category,timestep,position_x,position_y,heading,velocity_x,"
+      "velocity_y,scenario_id,start_timestamp,end_timestamp,num_timestamps,focal_track_id,city,map_id,slice_id\n";
+  const std::string map =
+      "{\"lane_segments\": {\"1\": {\"id\": 1, \"is_intersection\": false, \"lane_type\": \"VEHICLE\", "
+      "\"left_lane_boundary\": [{\"x\": 0, \"y\": 3.5}, {\"x\": 10, \"y\": 3.5}], "
+      "\"right_lane_boundary\": [{\"x\": 0, \"y\": 0}, {\"x\": 10, \"y\": 0}], \"successors\": [], "
+      "\"predecessors\": [], \"left_neighbor_id\": null, \"right_neighbor_id\": null}}, \"drivable_areas\": {}}";
+  auto rows = [](const std::string& id, const std::string& x) {
+    return "True,7,vehicle,3,0," + x + ",2.0,0.0,1.0,0.0," + id + ",0,100000000,2,7,austin,1,a\n" +
+           "False,7,vehicle,3,1,1.6,2.0,0.0,1.0,0.0," + id + ",0,100000000,2,7,austin,1,a\n";
+  };
+  write_file(dir / "good" / "scenario_good.csv", header + rows("good", "1.5"));
+  write_file(dir / "good" / "log_map_archive_good.json", map);
+  write_file(dir / "bad" / "scenario_bad.csv", header + rows("bad", "oops"));
+  write_file(dir / "bad" / "log_map_archive_bad.json", map);
+  const CliRun r = run_prime("data ls --json --data " + dir.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const json list = json::parse(r.out);
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0]["id"], "good");
+  EXPECT_NE(r.err.find("scenario_bad.csv: line 2, column position_x"), std::string::npos) << r.err;
+}
+
+}  // namespace

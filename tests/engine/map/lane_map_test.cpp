@@ -1,0 +1,110 @@
+#include "map/lane_map.h"
+#include "map/topology.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <numbers>
+
+namespace prime {
+namespace {
+
+// A hand-made map, west to east:
+//   lane 1: (0,0) -> (50,0), successor 2, left neighbour 3 (opposite direction)
+//   lane 2: (50,0) -> (100,0)
+//   lane 3: (50,3.5) -> (0,3.5), driven westwards
+LaneSegment straight(LaneId id, Vec2 a, Vec2 b) {
+  LaneSegment l;
+  l.id = id;
+  l.centerline = {a, 0.5 * (a + b), b};
+  const Vec2 dir = (b - a).normalized();
+  const Vec2 left(-dir.y(), dir.x());
+  l.left_boundary = {a + 1.75 * left, b + 1.75 * left};
+  l.right_boundary = {a - 1.75 * left, b - 1.75 * left};
+  return l;
+}
+
+std::vector<LaneSegment> small_map() {
+  auto l1 = straight(1, {0, 0}, {50, 0});
+  auto l2 = straight(2, {50, 0}, {100, 0});
+  auto l3 = straight(3, {50, 3.5}, {0, 3.5});
+  l1.successors = {2};
+  l1.left_neighbour = LaneNeighbour{3, DrivingDirection::Unknown};
+  return {l1, l2, l3};
+}
+
+TEST(LaneMap, LanesWithinRadiusNearestFirst) {
+  auto lanes = small_map();
+  repair_topology(lanes);
+  const LaneMap map(lanes, {});
+  const auto hits = map.lanes_within({25, 1}, 3.0);
+  ASSERT_EQ(hits.size(), 2u);
+  EXPECT_EQ(hits[0].id, 1);
+  EXPECT_NEAR(hits[0].distance, 1.0, 1e-12);
+  EXPECT_NEAR(hits[0].s, 25.0, 1e-12);
+  EXPECT_EQ(hits[1].id, 3);
+  EXPECT_NEAR(hits[1].distance, 2.5, 1e-12);
+  EXPECT_TRUE(map.lanes_within({25, 30}, 3.0).empty());
+}
+
+TEST(LaneMap, NearestLaneRespectsHeading) {
+  const LaneMap map(small_map(), {});
+  // Closer to lane 3, but heading west->east only matches lane 1.
+  const auto east = map.nearest_lane({25, 2.5}, 0.0, std::numbers::pi / 4, 5.0);
+  ASSERT_TRUE(east);
+  EXPECT_EQ(east->id, 1);
+  const auto west = map.nearest_lane({25, 2.5}, std::numbers::pi, std::numbers::pi / 4, 5.0);
+  ASSERT_TRUE(west);
+  EXPECT_EQ(west->id, 3);
+  EXPECT_FALSE(map.nearest_lane({25, 2.5}, std::numbers::pi / 2, 0.3, 5.0));
+}
+
+TEST(LaneMap, RepairDropsDanglingAndCompletesReverseLinks) {
+  auto lanes = small_map();
+  lanes[1].successors = {99};  // lane 99 lies beyond the map crop
+  const TopologyRepair repair = repair_topology(lanes);
+  EXPECT_EQ(repair.dangling_dropped, 1u);
+  EXPECT_EQ(repair.links_completed, 1u);  // lane 2 gains predecessor 1
+  EXPECT_TRUE(lanes[1].successors.empty());
+  EXPECT_EQ(lanes[1].predecessors, std::vector<LaneId>{1});
+  infer_neighbour_directions(lanes);
+  EXPECT_EQ(lanes[0].left_neighbour->direction, DrivingDirection::Opposite);
+}
+
+TEST(LaneMap, DrivableAreaContainment) {
+  const LaneMap map(small_map(), {{7, {{0, -2}, {100, -2}, {100, 5}, {0, 5}}}});
+  EXPECT_TRUE(map.on_drivable_area({30, 0}));
+  EXPECT_FALSE(map.on_drivable_area({30, 8}));
+}
+
+TEST(LaneMap, RejectsDuplicateIdsAndEmptyCenterlines) {
+  auto lanes = small_map();
+  lanes[2].id = 1;
+  EXPECT_THROW(LaneMap(lanes, {}), std::invalid_argument);
+  auto empty = small_map();
+  empty[0].centerline.clear();
+  EXPECT_THROW(LaneMap(empty, {}), std::invalid_argument);
+}
+
+TEST(LaneMap, IndexAgreesWithBruteForceOnAGrid) {
+  // A 20 x 20 Manhattan grid of 3-point lanes: the grid index must find exactly the lanes a
+  // scan over every segment finds.
+  std::vector<LaneSegment> lanes;
+  LaneId id = 1;
+  for (int i = 0; i < 20; ++i) {
+    lanes.push_back(straight(id++, {0.0, i * 15.0}, {300.0, i * 15.0}));
+    lanes.push_back(straight(id++, {i * 15.0, 0.0}, {i * 15.0, 300.0}));
+  }
+  const LaneMap map(lanes, {});
+  for (double x = -5; x < 305; x += 7.3) {
+    for (double y = -5; y < 305; y += 11.1) {
+      std::size_t brute = 0;
+      for (const auto& l : lanes)
+        if (project_onto(l.centerline, {x, y}).distance <= 4.0) ++brute;
+      EXPECT_EQ(map.lanes_within({x, y}, 4.0).size(), brute) << x << "," << y;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace prime
