@@ -106,9 +106,12 @@ std::shared_ptr<const LaneMap> parse_av2_map(const std::string& path, const std:
   TopologyRepair repair = repair_topology(lanes);
   infer_neighbour_directions(lanes);
   if (warnings) {
-    if (repair.dangling_dropped > 0)
-      warnings->push_back(path + ": dropped " + std::to_string(repair.dangling_dropped) +
-                          " references to lanes outside the map archive (e.g. " + repair.dropped.front() + ")");
+    if (!repair.dropped.empty()) {
+      const DroppedReference& e = repair.dropped.front();
+      warnings->push_back(path + ": dropped " + std::to_string(repair.dropped.size()) +
+                          " references to lanes outside the map archive (e.g. lane " +
+                          std::to_string(lanes[e.lane_index].id) + " " + e.relation + " " + std::to_string(e.missing) + ")");
+    }
     if (repair.links_completed > 0)
       warnings->push_back(path + ": completed " + std::to_string(repair.links_completed) +
                           " successor/predecessor links given in one direction only");

@@ -19,40 +19,42 @@ TopologyRepair repair_topology(std::vector<LaneSegment>& lanes) {
   for (std::size_t i = 0; i < lanes.size(); ++i) index.emplace(lanes[i].id, i);
   auto known = [&](LaneId id) { return index.count(id) > 0; };
 
-  for (auto& lane : lanes) {
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    LaneSegment& lane = lanes[i];
     auto prune = [&](std::vector<LaneId>& ids, const char* relation) {
       std::vector<LaneId> kept;
       for (LaneId id : ids) {
         if (known(id)) {
           if (!contains(kept, id)) kept.push_back(id);
         } else {
-          ++repair.dangling_dropped;
-          repair.dropped.push_back("lane " + std::to_string(lane.id) + ": " + relation + " " +
-                                   std::to_string(id) + " is not in the map");
+          repair.dropped.push_back({i, relation, id});
         }
       }
       ids = std::move(kept);
     };
     prune(lane.successors, "successor");
     prune(lane.predecessors, "predecessor");
-    for (auto* neighbour : {&lane.left_neighbour, &lane.right_neighbour}) {
+    for (auto [neighbour, relation] : {std::pair{&lane.left_neighbour, "left neighbour"},
+                                       std::pair{&lane.right_neighbour, "right neighbour"}}) {
       if (*neighbour && !known((*neighbour)->id)) {
-        ++repair.dangling_dropped;
-        repair.dropped.push_back("lane " + std::to_string(lane.id) + ": neighbour " +
-                                 std::to_string((*neighbour)->id) + " is not in the map");
+        repair.dropped.push_back({i, relation, (*neighbour)->id});
         neighbour->reset();
       }
     }
   }
-  for (auto& lane : lanes) {
-    for (LaneId s : lane.successors) {
+  for (std::size_t i = 0; i < lanes.size(); ++i) {
+    // Copies: a lane that is its own successor would grow the list being walked.
+    const std::vector<LaneId> successors = lanes[i].successors;
+    const std::vector<LaneId> predecessors = lanes[i].predecessors;
+    const LaneSegment& lane = lanes[i];
+    for (LaneId s : successors) {
       auto& preds = lanes[index.at(s)].predecessors;
       if (!contains(preds, lane.id)) {
         preds.push_back(lane.id);
         ++repair.links_completed;
       }
     }
-    for (LaneId p : lane.predecessors) {
+    for (LaneId p : predecessors) {
       auto& succs = lanes[index.at(p)].successors;
       if (!contains(succs, lane.id)) {
         succs.push_back(lane.id);

@@ -7,10 +7,15 @@
 
 namespace prime {
 
+struct DroppedReference {
+  std::size_t lane_index = 0;  // into the lanes given to repair_topology
+  std::string relation;        // "successor", "predecessor", "left neighbour", "right neighbour"
+  LaneId missing = 0;
+};
+
 struct TopologyRepair {
-  std::size_t dangling_dropped = 0;  // references to lanes not in the set
-  std::size_t links_completed = 0;   // reverse successor/predecessor links that were missing
-  std::vector<std::string> dropped;  // one line per dropped reference
+  std::vector<DroppedReference> dropped;  // references to lanes not in the set
+  std::size_t links_completed = 0;        // reverse successor/predecessor links that were missing
 };
 
 // Maps are cropped around a log, so references past the crop are normal: they are dropped.

@@ -63,7 +63,9 @@ TEST(LaneMap, RepairDropsDanglingAndCompletesReverseLinks) {
   auto lanes = small_map();
   lanes[1].successors = {99};  // lane 99 lies beyond the map crop
   const TopologyRepair repair = repair_topology(lanes);
-  EXPECT_EQ(repair.dangling_dropped, 1u);
+  EXPECT_EQ(repair.dropped.size(), 1u);
+  EXPECT_EQ(repair.dropped[0].missing, 99);
+  EXPECT_EQ(repair.dropped[0].relation, "successor");
   EXPECT_EQ(repair.links_completed, 1u);  // lane 2 gains predecessor 1
   EXPECT_TRUE(lanes[1].successors.empty());
   EXPECT_EQ(lanes[1].predecessors, std::vector<LaneId>{1});
