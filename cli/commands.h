@@ -8,5 +8,7 @@ namespace prime::cli {
 
 std::vector<CommandSpec> data_commands();   // data ls, data show
 std::vector<CommandSpec> params_commands(); // params
+std::vector<CommandSpec> generate_commands(); // generate
+std::vector<CommandSpec> synth_commands();    // synth
 
 }  // namespace prime::cli

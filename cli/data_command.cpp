@@ -2,6 +2,7 @@
 #include "commands.h"
 #include "io/dataset.h"
 #include "param_args.h"
+#include "scene_args.h"
 #include "scene/samples.h"
 
 #include <nlohmann/json.hpp>
@@ -15,18 +16,6 @@ namespace prime::cli {
 namespace {
 
 using nlohmann::json;
-
-std::vector<OptionSpec> with_params(std::vector<OptionSpec> options) {
-  for (auto& o : param_options()) options.push_back(o);
-  return options;
-}
-
-io::DatasetIndex index_or_fail(const std::string& root) {
-  io::DatasetIndex index = io::index_dataset(root);
-  for (const auto& e : index.errors) std::cerr << "warning: " << e << "\n";
-  if (index.scenes.empty()) throw std::runtime_error("no scenes found under " + root);
-  return index;
-}
 
 int data_ls(const ParsedArgs& args) {
   const std::string root = args.require("data");
@@ -117,15 +106,9 @@ int data_show(const ParsedArgs& args) {
   const std::string id = args.require("scene");
   const SampleSettings settings = SampleSettings::from(params_from_args(args));
   const io::DatasetIndex index = index_or_fail(root);
-  for (const auto& entry : index.scenes) {
-    if (entry.id != id) continue;
-    const Scene scene = io::load_scene(entry);
-    std::cout << scene_summary(scene, select_samples(scene, settings)).dump(2) << "\n";
-    return 0;
-  }
-  std::string known;
-  for (std::size_t i = 0; i < index.scenes.size() && i < 5; ++i) known += (i ? ", " : "") + index.scenes[i].id;
-  throw UsageError("no scene '" + id + "' under " + root + " (e.g. " + known + "; see `prime data ls`)");
+  const Scene scene = io::load_scene(find_scene(index, id));
+  std::cout << scene_summary(scene, select_samples(scene, settings)).dump(2) << "\n";
+  return 0;
 }
 
 }  // namespace

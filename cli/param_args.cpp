@@ -11,6 +11,11 @@ std::vector<OptionSpec> param_options() {
   };
 }
 
+std::vector<OptionSpec> with_params(std::vector<OptionSpec> options) {
+  for (auto& o : param_options()) options.push_back(o);
+  return options;
+}
+
 ParamSet params_from_args(const ParsedArgs& args) {
   ParamSet params = default_params();
   try {

@@ -18,6 +18,7 @@ endfunction()
 
 prime_test_folder(engine_tests engine prime_engine)
 prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
+prime_test_folder(integration_tests integration prime_io)
 prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)
   add_dependencies(cli_tests prime)

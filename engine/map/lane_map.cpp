@@ -43,6 +43,61 @@ LaneMap::LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> driva
     for (const auto& p : area.boundary) bounds_.extend(p);
   }
   build_index();
+  build_surface();
+}
+
+namespace {
+// Marks the cells whose centres lie inside `polygon` (even-odd), one scanline per row.
+void fill_polygon(const Polyline& polygon, const Vec2& origin, double res, std::size_t w, std::size_t h,
+                  std::vector<std::uint8_t>& cells) {
+  const std::size_t n = polygon.size();
+  if (n < 3) return;
+  const Bounds b = polyline_bounds(polygon);
+  const auto row0 = static_cast<std::size_t>(std::max(0.0, std::floor((b.min.y() - origin.y()) / res)));
+  const auto row1 = std::min(h, static_cast<std::size_t>(std::max(0.0, std::ceil((b.max.y() - origin.y()) / res)) + 1));
+  std::vector<double> xs;
+  for (std::size_t row = row0; row < row1; ++row) {
+    const double y = origin.y() + (static_cast<double>(row) + 0.5) * res;
+    xs.clear();
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+      const Vec2& a = polygon[i];
+      const Vec2& c = polygon[j];
+      if ((a.y() > y) != (c.y() > y)) xs.push_back(a.x() + (y - a.y()) * (c.x() - a.x()) / (c.y() - a.y()));
+    }
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
+      // Cells whose centre x + 0.5 lies in [xs[k], xs[k+1]).
+      const double c0 = std::ceil((xs[k] - origin.x()) / res - 0.5);
+      const double c1 = std::ceil((xs[k + 1] - origin.x()) / res - 0.5);
+      const auto col0 = static_cast<std::size_t>(std::clamp(c0, 0.0, static_cast<double>(w)));
+      const auto col1 = static_cast<std::size_t>(std::clamp(c1, 0.0, static_cast<double>(w)));
+      for (std::size_t col = col0; col < col1; ++col) cells[row * w + col] = 1;
+    }
+  }
+}
+}  // namespace
+
+void LaneMap::build_surface() {
+  if (bounds_.empty()) return;
+  const Vec2 extent = bounds_.max - bounds_.min;
+  // Keep the raster within ~16 M cells, however large the map.
+  surface_resolution_ = std::max(0.2, std::sqrt(extent.x() * extent.y() / 16e6));
+  surface_origin_ = bounds_.min - Vec2(1.0, 1.0);
+  surface_w_ = static_cast<std::size_t>(std::ceil((extent.x() + 2.0) / surface_resolution_));
+  surface_h_ = static_cast<std::size_t>(std::ceil((extent.y() + 2.0) / surface_resolution_));
+  surface_.assign(surface_w_ * surface_h_, 0);
+  if (!areas_.empty()) {
+    // Spans only ever set cells, so overlapping polygons give their union.
+    for (const auto& area : areas_)
+      fill_polygon(area.boundary, surface_origin_, surface_resolution_, surface_w_, surface_h_, surface_);
+    return;
+  }
+  for (const auto& lane : lanes_) {
+    if (lane.left_boundary.size() < 2 || lane.right_boundary.size() < 2) continue;
+    Polyline polygon = lane.left_boundary;
+    polygon.insert(polygon.end(), lane.right_boundary.rbegin(), lane.right_boundary.rend());
+    fill_polygon(polygon, surface_origin_, surface_resolution_, surface_w_, surface_h_, surface_);
+  }
 }
 
 const LaneSegment* LaneMap::find(LaneId id) const {

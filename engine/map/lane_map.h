@@ -76,6 +76,20 @@ class LaneMap {
   // Inside any drivable-area polygon. Maps without drivable areas answer false.
   bool on_drivable_area(const Vec2& p) const;
 
+  // The road surface as a raster, for constraint checks that ask millions of times: the
+  // drivable areas where the source has them, otherwise the lane polygons (left boundary
+  // then right boundary reversed). Cells are `surface_resolution()` metres; a cell counts
+  // as road when its centre is. Outside the map bounds: not road.
+  bool on_road_surface(const Vec2& p) const {
+    const double fx = (p.x() - surface_origin_.x()) / surface_resolution_;
+    const double fy = (p.y() - surface_origin_.y()) / surface_resolution_;
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < static_cast<double>(surface_w_) && fy < static_cast<double>(surface_h_)))
+      return false;
+    return surface_[static_cast<std::size_t>(fy) * surface_w_ + static_cast<std::size_t>(fx)] != 0;
+  }
+  double surface_resolution() const { return surface_resolution_; }
+  bool surface_from_drivable_areas() const { return !areas_.empty(); }
+
   // Successor/predecessor/neighbour ids that name no lane in this map.
   std::vector<std::string> dangling_references() const;
 
@@ -86,6 +100,7 @@ class LaneMap {
   };
   std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return cx * 1000003LL + cy; }
   void build_index();
+  void build_surface();
 
   std::vector<LaneSegment> lanes_;
   std::vector<DrivableArea> areas_;
@@ -94,6 +109,10 @@ class LaneMap {
   std::unordered_map<std::int64_t, std::vector<CellEntry>> grid_;
   double cell_size_ = 10.0;
   Bounds bounds_;
+  std::vector<std::uint8_t> surface_;
+  std::size_t surface_w_ = 0, surface_h_ = 0;
+  Vec2 surface_origin_ = Vec2::Zero();
+  double surface_resolution_ = 0.2;
 };
 
 }  // namespace prime

@@ -1,5 +1,8 @@
 #include "params/catalog.h"
 
+#include "estimation/state_estimate.h"
+#include "generator/candidates.h"
+#include "generator/path_search.h"
 #include "scene/samples.h"
 
 namespace prime {
@@ -10,6 +13,10 @@ std::vector<ParamSpec> all_param_specs() {
     all.insert(all.end(), std::make_move_iterator(group.begin()), std::make_move_iterator(group.end()));
   };
   add(SampleSettings::param_specs());
+  add(KalmanSettings::param_specs());
+  add(PathSearchSettings::param_specs());
+  add(SamplingSettings::param_specs());
+  add(ConstraintSettings::param_specs());
   return all;
 }
 

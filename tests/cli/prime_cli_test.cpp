@@ -40,7 +40,7 @@ CliRun run_prime(const std::string& args) {
 TEST(PrimeCli, HelpListsEverySubcommandAndEachHasItsOwnHelp) {
   const CliRun help = run_prime("--help");
   EXPECT_EQ(help.status, 0);
-  for (const char* cmd : {"data ls", "data show", "params"}) {
+  for (const char* cmd : {"data ls", "data show", "params", "generate"}) {
     EXPECT_NE(help.out.find(cmd), std::string::npos) << cmd;
     const CliRun sub = run_prime(std::string(cmd) + " --help");
     EXPECT_EQ(sub.status, 0) << cmd;
@@ -143,6 +143,57 @@ TEST(PrimeCli, ABadSceneIsReportedAndTheRestStillLoad) {
   ASSERT_EQ(list.size(), 1u);
   EXPECT_EQ(list[0]["id"], "good");
   EXPECT_NE(r.err.find("scenario_bad.csv: line 2, column position_x"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PrimeCliGenerate, OneSampleAsJsonWithStatesAndReasons) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const CliRun r = run_prime("generate --data " + data.string() + " --scene USA_US101-24_2_T-1 --states all");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json set = json::parse(r.out);
+  EXPECT_EQ(set["scene"], "USA_US101-24_2_T-1");
+  ASSERT_GT(set["counts"]["feasible"].get<int>(), 0);
+  EXPECT_EQ(set["counts"]["candidates"].get<int>(),
+            set["counts"]["feasible"].get<int>() + set["counts"]["rejected"].get<int>());
+  const json& c = set["feasible_candidates"][0];
+  for (const char* key : {"path", "speed_index", "offset_index", "end_speed", "end_offset", "states"}) EXPECT_TRUE(c.contains(key));
+  for (const char* key : {"t", "x", "y", "heading", "v", "a", "kappa", "s", "d"}) EXPECT_EQ(c["states"][key].size(), 30u);
+  if (!set["rejected_candidates"].empty()) {
+    const json& rej = set["rejected_candidates"][0];
+    EXPECT_TRUE(rej.contains("reason"));
+    EXPECT_TRUE(rej.contains("reject_step"));
+  }
+  EXPECT_TRUE(set.contains("oracle"));
+  EXPECT_TRUE(set["rejected_by_reason"].contains("curvature"));
+}
+
+TEST(PrimeCliGenerate, ParametersChangeTheCandidateSet) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const std::string base = "generate --states none --data " + data.string() + " --scene USA_US101-24_2_T-1";
+  const json wide = json::parse(run_prime(base).out);
+  const json narrow = json::parse(run_prime(base + " --param sampling.offset_count=3 --param sampling.speed_count=5").out);
+  EXPECT_EQ(narrow["counts"]["candidates"].get<int>(), 15 * narrow["counts"]["paths"].get<int>());
+  EXPECT_LT(narrow["counts"]["candidates"].get<int>(), wide["counts"]["candidates"].get<int>());
+  const CliRun bad = run_prime(base + " --param sampling.offset_count=0");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("sampling.offset_count"), std::string::npos) << bad.err;
+}
+
+TEST(PrimeCliGenerate, StatsJsonHasTheCoverageReport) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const CliRun r = run_prime("generate --stats --json --limit 40 --data " + (data / "commonroad").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json report = json::parse(r.out);
+  for (const char* key : {"samples", "paths_per_target", "feasible_per_target", "rejected_by_reason", "oracle_minADE",
+                          "oracle_minFDE", "oracle_MR", "candidates_per_ms"})
+    EXPECT_TRUE(report.contains(key)) << key;
+  EXPECT_EQ(report["samples"], 40);
+  EXPECT_TRUE(report["rejected_by_reason"].is_object());
+  EXPECT_GE(report["oracle_MR"].get<double>(), 0.0);
+  EXPECT_LE(report["oracle_MR"].get<double>(), 1.0);
 }
 
 }  // namespace

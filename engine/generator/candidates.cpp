@@ -1,0 +1,306 @@
+#include "generator/candidates.h"
+
+#include "generator/polynomial.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace prime {
+
+std::vector<ParamSpec> SamplingSettings::param_specs() {
+  const SamplingSettings d;
+  return {
+      {"sampling.speed_count", static_cast<double>(d.speed_count), 1.0, 101.0, 1.0, "count", "End speeds v_i of the quartic longitudinal profiles"},
+      {"sampling.speed_span", d.speed_span, 0.0, 15.0, 0.5, "m/s^2", "End speeds span v0 -+ speed_span * T_F"},
+      {"sampling.speed_cap", d.speed_cap, 1.0, 60.0, 0.5, "m/s", "Largest end speed sampled"},
+      {"sampling.offset_count", static_cast<double>(d.offset_count), 1.0, 41.0, 1.0, "count", "End offsets d_j of the quintic lateral profiles"},
+      {"sampling.lane_width", d.lane_width, 0.0, 12.0, 0.1, "m", "d_lane: end offsets span [-d_lane/2, d_lane/2]"},
+      {"sampling.dt", d.dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
+  };
+}
+
+SamplingSettings SamplingSettings::from(const ParamSet& params) {
+  SamplingSettings s;
+  s.speed_count = static_cast<std::size_t>(params.get("sampling.speed_count"));
+  s.speed_span = params.get("sampling.speed_span");
+  s.speed_cap = params.get("sampling.speed_cap");
+  s.offset_count = static_cast<std::size_t>(params.get("sampling.offset_count"));
+  s.lane_width = params.get("sampling.lane_width");
+  s.dt = params.get("sampling.dt");
+  return s;
+}
+
+std::vector<ParamSpec> ConstraintSettings::param_specs() {
+  const ConstraintSettings d;
+  return {
+      {"constraints.environment", 1.0, 0.0, 1.0, 1.0, "bool", "Reject candidates that leave the road surface or hit a static obstacle"},
+      {"constraints.parked_as_obstacles", 0.0, 0.0, 1.0, 1.0, "bool", "Vehicles that did not move over the history count as static obstacles"},
+      {"constraints.obstacle_margin", d.obstacle_radius, 0.0, 5.0, 0.1, "m", "Clearance added around each static obstacle's footprint"},
+      {"constraints.max_speed", d.max_speed, 1.0, 80.0, 0.5, "m/s", "Kinematic limit on speed"},
+      {"constraints.max_accel", d.max_accel, 0.5, 20.0, 0.5, "m/s^2", "Kinematic limit on |acceleration| along the path"},
+      {"constraints.max_curvature", d.max_curvature, 0.01, 2.0, 0.01, "1/m", "Kinematic limit on |curvature|"},
+  };
+}
+
+ConstraintSettings ConstraintSettings::from(const ParamSet& params) {
+  ConstraintSettings s;
+  s.environment = params.get_bool("constraints.environment");
+  s.parked_as_obstacles = params.get_bool("constraints.parked_as_obstacles");
+  s.obstacle_radius = params.get("constraints.obstacle_margin");
+  s.max_speed = params.get("constraints.max_speed");
+  s.max_accel = params.get("constraints.max_accel");
+  s.max_curvature = params.get("constraints.max_curvature");
+  return s;
+}
+
+GeneratorSettings GeneratorSettings::from(const ParamSet& params) {
+  GeneratorSettings g;
+  g.kalman = KalmanSettings::from(params);
+  g.paths = PathSearchSettings::from(params);
+  g.sampling = SamplingSettings::from(params);
+  g.constraints = ConstraintSettings::from(params);
+  g.horizon_s = params.get("sample.future_s");
+  return g;
+}
+
+const char* to_string(RejectReason r) {
+  switch (r) {
+    case RejectReason::None: return "feasible";
+    case RejectReason::OffRoad: return "off_road";
+    case RejectReason::Obstacle: return "static_obstacle";
+    case RejectReason::Singular: return "frenet_singular";
+    case RejectReason::Reverse: return "reverse";
+    case RejectReason::Speed: return "speed";
+    case RejectReason::Acceleration: return "acceleration";
+    case RejectReason::Curvature: return "curvature";
+  }
+  return "unknown";
+}
+
+std::size_t CandidateSet::reachable_paths() const {
+  return static_cast<std::size_t>(std::count_if(paths.begin(), paths.end(), [](const PathSummary& p) { return p.reachable(); }));
+}
+
+bool is_environmental(RejectReason r) { return r == RejectReason::OffRoad || r == RejectReason::Obstacle; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// A static obstacle's footprint, an oriented box already grown by the clearance margin.
+struct ObstacleBox {
+  Vec2 centre;
+  double cos_h, sin_h, half_length, half_width;
+  bool contains(const Vec2& p) const {
+    const Vec2 r = p - centre;
+    const double along = r.x() * cos_h + r.y() * sin_h;
+    const double across = -r.x() * sin_h + r.y() * cos_h;
+    return std::abs(along) <= half_length && std::abs(across) <= half_width;
+  }
+};
+
+std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSample& sample,
+                                          const ConstraintSettings& c) {
+  std::vector<ObstacleBox> boxes;
+  for (const Track& t : scene.tracks) {
+    if (t.id == sample.target_id || sample.t0 >= t.steps() || !t.valid[sample.t0]) continue;
+    const bool is_static = t.type == AgentType::Static;
+    const bool parked = c.parked_as_obstacles && is_vehicle(t.type) &&
+                        t.valid_over(sample.first_step(), sample.t0) &&
+                        t.max_displacement(sample.first_step(), sample.t0) < 0.3;
+    if (!is_static && !parked) continue;
+    const double heading = t.has_heading ? t.heading[sample.t0] : 0.0;
+    const AgentSize size = t.size.value_or(is_static ? AgentSize{0.5, 0.5} : AgentSize{4.5, 1.9});
+    boxes.push_back({t.position[sample.t0], std::cos(heading), std::sin(heading),
+                     0.5 * size.length + c.obstacle_radius, 0.5 * size.width + c.obstacle_radius});
+  }
+  return boxes;
+}
+
+std::vector<double> linspace(double lo, double hi, std::size_t n) {
+  std::vector<double> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = n == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+  return v;
+}
+
+// One longitudinal profile with the reference point under it at every step, shared by
+// all lateral profiles it is combined with.
+struct LongitudinalProfile {
+  double end_speed = 0.0;
+  std::vector<double> s, s_d, s_dd;
+  std::vector<ReferencePoint> ref;
+};
+
+struct LateralProfile {
+  double end_offset = 0.0;
+  std::vector<double> d, d_d, d_dd;
+};
+
+}  // namespace
+
+CandidateSet generate_candidates(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings) {
+  const auto start = Clock::now();
+  CandidateSet out;
+  out.scene_id = scene.id;
+  out.target_id = sample.target_id;
+  out.t0 = sample.t0;
+  const Track* target = scene.find_track(sample.target_id);
+  if (!target) {
+    out.failure = "no track " + sample.target_id + " in scene " + scene.id;
+    return out;
+  }
+  if (!scene.map) {
+    out.failure = "scene has no map";
+    return out;
+  }
+  try {
+    out.state = estimate_state(*target, sample.first_step(), sample.t0, scene.dt, settings.kalman);
+  } catch (const std::invalid_argument& e) {
+    out.failure = e.what();
+    return out;
+  }
+  out.timing.estimate_ms = ms_since(start);
+
+  const auto paths_start = Clock::now();
+  std::vector<Vec2> history;
+  for (std::size_t k = sample.first_step(); k <= sample.t0; ++k)
+    if (target->valid[k]) history.push_back(target->position[k]);
+  PathSearchResult search = search_paths(*scene.map, out.state.position, out.state.heading, history, settings.paths);
+  out.timing.paths_ms = ms_since(paths_start);
+  if (search.paths.empty()) {
+    out.failure = search.failure;
+    out.timing.total_ms = ms_since(start);
+    return out;
+  }
+
+  const auto sampling_start = Clock::now();
+  const SamplingSettings& sp = settings.sampling;
+  const ConstraintSettings& cs = settings.constraints;
+  const double T = settings.horizon_s;
+  const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
+  std::vector<double> times(steps);
+  for (std::size_t k = 0; k < steps; ++k) times[k] = sp.dt * static_cast<double>(k + 1);
+  const std::vector<ObstacleBox> obstacles = cs.environment ? static_obstacles(scene, sample, cs) : std::vector<ObstacleBox>{};
+  const LaneMap& map = *scene.map;
+
+  const std::size_t per_path = sp.speed_count * sp.offset_count;
+  out.feasible.reserve(per_path * search.paths.size());
+  out.rejected.reserve(per_path * search.paths.size());
+  for (std::size_t pi = 0; pi < search.paths.size(); ++pi) {
+    LanePath& path = search.paths[pi];
+    const ReferencePath& ref = path.reference;
+    const PathProjection foot = ref.project(out.state.position);
+    FrenetState f0;
+    const CartesianState c0{out.state.position, out.state.heading, out.state.speed, 0.0, 0.0};
+    PathSummary summary{path.lanes, path.root, foot.s, 0, 0};
+    if (!cartesian_to_frenet(foot.reference, c0, f0)) {
+      // Target across the path or at its centre of curvature: nothing can be sampled.
+      out.paths.push_back(summary);
+      out.references.push_back(std::move(path));
+      continue;
+    }
+    f0.s = foot.s;
+
+    // Lateral profiles: quintic from [d0, d0', 0] to [d_j, 0, 0].
+    std::vector<LateralProfile> lateral;
+    for (double dj : linspace(-0.5 * sp.lane_width, 0.5 * sp.lane_width, sp.offset_count)) {
+      const QuinticPolynomial q = quintic_from_boundary(f0.d, f0.d_d, 0.0, dj, 0.0, 0.0, T);
+      LateralProfile lp{dj, {}, {}, {}};
+      for (double t : times) {
+        lp.d.push_back(q.value(t));
+        lp.d_d.push_back(q.d1(t));
+        lp.d_dd.push_back(q.d2(t));
+      }
+      lateral.push_back(std::move(lp));
+    }
+    // Longitudinal profiles: quartic from [s0, s0', 0] to [v_i, 0].
+    const double v_lo = std::max(0.0, f0.s_d - sp.speed_span * T);
+    const double v_hi = std::max(v_lo, std::min(sp.speed_cap, f0.s_d + sp.speed_span * T));
+    std::vector<LongitudinalProfile> longitudinal;
+    for (double vi : linspace(v_lo, v_hi, sp.speed_count)) {
+      const QuarticPolynomial q = quartic_from_boundary(f0.s, f0.s_d, 0.0, vi, 0.0, T);
+      LongitudinalProfile lp;
+      lp.end_speed = vi;
+      for (double t : times) {
+        lp.s.push_back(q.value(t));
+        lp.s_d.push_back(q.d1(t));
+        lp.s_dd.push_back(q.d2(t));
+        lp.ref.push_back(ref.at(lp.s.back()));
+      }
+      longitudinal.push_back(std::move(lp));
+    }
+
+    for (std::size_t i = 0; i < longitudinal.size(); ++i) {
+      const LongitudinalProfile& lon = longitudinal[i];
+      for (std::size_t j = 0; j < lateral.size(); ++j) {
+        const LateralProfile& lat = lateral[j];
+        Candidate c;
+        c.path = out.paths.size();
+        c.speed_index = i;
+        c.offset_index = j;
+        c.end_speed = lon.end_speed;
+        c.end_offset = lat.end_offset;
+        c.states.resize(steps);
+        int singular_at = -1;
+        for (std::size_t k = 0; k < steps; ++k) {
+          const FrenetState fs{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
+          CartesianState cart;
+          TrajectoryState& st = c.states[k];
+          st.t = times[k];
+          st.s = fs.s;
+          st.d = fs.d;
+          if (!frenet_to_cartesian(lon.ref[k], fs, cart)) {
+            if (singular_at < 0) singular_at = static_cast<int>(k);
+            st.position = lon.ref[k].position;
+            continue;
+          }
+          st.position = cart.position;
+          st.heading = cart.heading;
+          st.speed = cart.speed;
+          st.accel = cart.accel;
+          st.kappa = cart.kappa;
+        }
+        auto reject = [&](RejectReason r, std::size_t k) {
+          c.reason = r;
+          c.reject_step = static_cast<int>(k);
+        };
+        // Environmental checks over the whole horizon first, then kinematic ones.
+        if (cs.environment) {
+          for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
+            if (!map.on_road_surface(c.states[k].position)) reject(RejectReason::OffRoad, k);
+            for (const ObstacleBox& box : obstacles)
+              if (c.feasible() && box.contains(c.states[k].position)) reject(RejectReason::Obstacle, k);
+          }
+        }
+        for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
+          const TrajectoryState& st = c.states[k];
+          if (static_cast<int>(k) == singular_at) reject(RejectReason::Singular, k);
+          else if (lon.s_d[k] < -0.05) reject(RejectReason::Reverse, k);
+          else if (st.speed > cs.max_speed) reject(RejectReason::Speed, k);
+          else if (std::abs(st.accel) > cs.max_accel) reject(RejectReason::Acceleration, k);
+          else if (std::abs(st.kappa) > cs.max_curvature) reject(RejectReason::Curvature, k);
+        }
+        if (c.feasible()) {
+          ++summary.feasible;
+          out.feasible.push_back(std::move(c));
+        } else {
+          ++summary.rejected;
+          ++out.rejected_by_reason[static_cast<std::size_t>(c.reason)];
+          out.rejected.push_back(std::move(c));
+        }
+      }
+    }
+    out.paths.push_back(summary);
+    out.references.push_back(std::move(path));
+  }
+  out.timing.sampling_ms = ms_since(sampling_start);
+  out.timing.total_ms = ms_since(start);
+  if (out.feasible.empty()) out.failure = "no candidate satisfies the constraints";
+  return out;
+}
+
+}  // namespace prime

@@ -1,0 +1,115 @@
+#pragma once
+// Steps 3 and 4 of PRIME's generator: sample Frenet trajectories on every reference path
+// and keep those that satisfy the environmental and kinematic constraints.
+#include "estimation/state_estimate.h"
+#include "generator/frenet.h"
+#include "generator/path_search.h"
+#include "params/param_spec.h"
+#include "scene/samples.h"
+#include "scene/scene.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace prime {
+
+struct SamplingSettings {
+  std::size_t speed_count = 35;  // end speeds of the quartic longitudinal profiles
+  double speed_span = 6.0;       // end speeds within v0 -+ speed_span * T_F ...
+  double speed_cap = 30.0;       // ... and [0, speed_cap]
+  std::size_t offset_count = 9;  // end offsets of the quintic lateral profiles
+  double lane_width = 5.0;       // d_lane: end offsets within [-d_lane/2, d_lane/2]
+  double dt = 0.1;               // time step of the sampled states
+
+  static std::vector<ParamSpec> param_specs();
+  static SamplingSettings from(const ParamSet& params);
+};
+
+struct ConstraintSettings {
+  bool environment = true;          // road surface and static obstacles
+  // Off by default: a vehicle that stood still over the history is as often queued at a
+  // light (and about to move) as parked; the AV2 forecasting focal sample is one such case.
+  bool parked_as_obstacles = false;
+  double obstacle_radius = 1.0;     // clearance around an obstacle's footprint (about half a car width)
+  double max_speed = 33.33;
+  double max_accel = 8.0;
+  double max_curvature = 0.33;
+
+  static std::vector<ParamSpec> param_specs();
+  static ConstraintSettings from(const ParamSet& params);
+};
+
+// The checks in the order they run; a candidate records the first one it fails.
+enum class RejectReason { None, OffRoad, Obstacle, Singular, Reverse, Speed, Acceleration, Curvature };
+constexpr std::array<RejectReason, 7> kRejectReasons = {
+    RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
+    RejectReason::Speed,   RejectReason::Acceleration, RejectReason::Curvature};
+const char* to_string(RejectReason r);
+bool is_environmental(RejectReason r);
+
+struct TrajectoryState {
+  double t = 0.0;
+  Vec2 position = Vec2::Zero();
+  double heading = 0.0, speed = 0.0, accel = 0.0, kappa = 0.0;
+  double s = 0.0, d = 0.0;  // Frenet coordinates on its reference path
+};
+
+struct Candidate {
+  std::size_t path = 0;        // index into CandidateSet::paths
+  std::size_t speed_index = 0; // which longitudinal profile
+  std::size_t offset_index = 0;
+  double end_speed = 0.0;      // v_i, m/s
+  double end_offset = 0.0;     // d_j, m
+  std::vector<TrajectoryState> states;  // t = dt, 2 dt, ..., T_F
+  RejectReason reason = RejectReason::None;
+  int reject_step = -1;        // index into states of the first failing step
+  bool feasible() const { return reason == RejectReason::None; }
+};
+
+struct PathSummary {
+  std::vector<LaneId> lanes;
+  LaneId root = 0;
+  double target_s = 0.0;
+  std::size_t feasible = 0;
+  std::size_t rejected = 0;
+  // A path none of whose candidates survives is unreachable: it stays here, with its
+  // rejected candidates, so users can see why, but gives nothing to the evaluator.
+  bool reachable() const { return feasible > 0; }
+};
+
+struct GeneratorSettings {
+  KalmanSettings kalman;
+  PathSearchSettings paths;
+  SamplingSettings sampling;
+  ConstraintSettings constraints;
+  double horizon_s = 3.0;  // T_F, from sample.future_s
+
+  static GeneratorSettings from(const ParamSet& params);
+};
+
+struct CandidateSet {
+  std::string scene_id;
+  std::string target_id;
+  std::size_t t0 = 0;
+  TargetState state;
+  std::vector<PathSummary> paths;    // every searched path, reachable or not
+  std::vector<LanePath> references;  // their reference curves, same order
+  std::vector<Candidate> feasible;
+  std::vector<Candidate> rejected;
+  std::array<std::size_t, kRejectReasons.size() + 1> rejected_by_reason{};  // indexed by RejectReason
+  std::string failure;  // why there is no candidate at all, if so
+  struct Timing {
+    double estimate_ms = 0, paths_ms = 0, sampling_ms = 0, total_ms = 0;
+  } timing;
+
+  std::size_t total_candidates() const { return feasible.size() + rejected.size(); }
+  std::size_t reachable_paths() const;
+};
+
+// Runs the whole generator G for one sample. Never throws for bad scene data: a target
+// that cannot be estimated or placed on the map gives an empty set with `failure` set.
+CandidateSet generate_candidates(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings);
+
+}  // namespace prime

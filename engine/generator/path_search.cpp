@@ -1,0 +1,237 @@
+#include "generator/path_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <set>
+
+namespace prime {
+
+std::vector<ParamSpec> PathSearchSettings::param_specs() {
+  const PathSearchSettings d;
+  return {
+      {"paths.forward_m", d.forward_m, 10.0, 400.0, 5.0, "m", "D_F: how far ahead the lane search follows successors"},
+      {"paths.backward_m", d.backward_m, 0.0, 100.0, 5.0, "m", "D_B: how far behind it follows predecessors"},
+      {"paths.root_radius_m", d.root_radius_m, 0.5, 10.0, 0.1, "m", "Lanes whose centerline passes this close to the target start a search"},
+      {"paths.root_heading_deg", d.root_heading_deg, 5.0, 180.0, 5.0, "deg", "Largest heading difference between target and a root lane"},
+      {"paths.neighbour_roots", 1.0, 0.0, 1.0, 1.0, "bool", "Also start on same-direction neighbours of the roots, so lane changes have a path"},
+      {"paths.duplicate_m", d.duplicate_m, 0.0, 5.0, 0.1, "m", "Paths whose centerlines ahead stay this close on average count as one"},
+      {"paths.max_paths", static_cast<double>(d.max_paths), 1.0, 200.0, 1.0, "count", "Cap on reference paths per target"},
+  };
+}
+
+PathSearchSettings PathSearchSettings::from(const ParamSet& params) {
+  PathSearchSettings s;
+  s.forward_m = params.get("paths.forward_m");
+  s.backward_m = params.get("paths.backward_m");
+  s.root_radius_m = params.get("paths.root_radius_m");
+  s.root_heading_deg = params.get("paths.root_heading_deg");
+  s.neighbour_roots = params.get_bool("paths.neighbour_roots");
+  s.duplicate_m = params.get("paths.duplicate_m");
+  s.max_paths = static_cast<std::size_t>(params.get("paths.max_paths"));
+  return s;
+}
+
+namespace {
+
+constexpr std::size_t kMaxSequencesPerRoot = 64;
+
+bool drivable(const LaneSegment& lane) { return lane.type == LaneType::Vehicle || lane.type == LaneType::Bus; }
+
+// Forward sequences from `root`, each covering at least `remaining` metres or ending where
+// the map does. Cycles (roundabouts) stop at the first repeated lane.
+void forward_dfs(const LaneMap& map, std::vector<LaneId>& stack, double remaining,
+                 std::vector<std::vector<LaneId>>& out) {
+  if (out.size() >= kMaxSequencesPerRoot) return;
+  const LaneSegment* lane = map.find(stack.back());
+  std::vector<LaneId> next;
+  if (remaining > 0.0) {
+    for (LaneId s : lane->successors) {
+      const LaneSegment* succ = map.find(s);
+      if (succ && drivable(*succ) && std::find(stack.begin(), stack.end(), s) == stack.end()) next.push_back(s);
+    }
+  }
+  if (next.empty()) {
+    out.push_back(stack);
+    return;
+  }
+  for (LaneId s : next) {
+    stack.push_back(s);
+    forward_dfs(map, stack, remaining - polyline_length(map.find(s)->centerline), out);
+    stack.pop_back();
+  }
+}
+
+void backward_dfs(const LaneMap& map, std::vector<LaneId>& stack, double remaining,
+                  std::vector<std::vector<LaneId>>& out) {
+  if (out.size() >= kMaxSequencesPerRoot) return;
+  const LaneSegment* lane = map.find(stack.back());
+  std::vector<LaneId> prev;
+  if (remaining > 0.0) {
+    for (LaneId p : lane->predecessors) {
+      const LaneSegment* pred = map.find(p);
+      if (pred && drivable(*pred) && std::find(stack.begin(), stack.end(), p) == stack.end()) prev.push_back(p);
+    }
+  }
+  if (prev.empty()) {
+    out.push_back(stack);
+    return;
+  }
+  for (LaneId p : prev) {
+    stack.push_back(p);
+    backward_dfs(map, stack, remaining - polyline_length(map.find(p)->centerline), out);
+    stack.pop_back();
+  }
+}
+
+Polyline join_centerlines(const LaneMap& map, const std::vector<LaneId>& lanes) {
+  Polyline joined;
+  for (LaneId id : lanes) {
+    const Polyline& c = map.find(id)->centerline;
+    for (const Vec2& p : c)
+      if (joined.empty() || (p - joined.back()).norm() > 1e-6) joined.push_back(p);
+  }
+  return joined;
+}
+
+// Long lanelets (US-101 runs for hundreds of metres) would make references far longer than
+// the search asked for: keep D_B behind and D_F ahead of the target, plus a little slack
+// so the smoothing and spline ends stay away from where candidates start.
+Polyline cropped(const Polyline& joined, const Vec2& position, const PathSearchSettings& settings) {
+  constexpr double kSlack = 10.0;
+  const auto arc = cumulative_arc_length(joined);
+  const double s = project_onto(joined, position).s;
+  const double from = std::max(0.0, s - settings.backward_m - kSlack);
+  const double to = std::min(arc.back(), s + settings.forward_m + kSlack);
+  Polyline out{point_at(joined, arc, from)};
+  for (std::size_t i = 0; i < joined.size(); ++i)
+    if (arc[i] > from && arc[i] < to) out.push_back(joined[i]);
+  out.push_back(point_at(joined, arc, to));
+  return out;
+}
+
+double mean_distance_to(const Polyline& line, const std::vector<Vec2>& points) {
+  if (points.empty() || line.empty()) return 0.0;
+  double total = 0.0;
+  for (const Vec2& p : points) total += project_onto(line, p).distance;
+  return total / static_cast<double>(points.size());
+}
+
+// Mean distance between two references over the stretch ahead of the target.
+double ahead_distance(const LanePath& a, const LanePath& b, double forward_m) {
+  const double length = std::min(a.reference.length() - a.target_s, forward_m);
+  if (length <= 0.0) return 0.0;
+  double total = 0.0;
+  int n = 0;
+  for (double ds = 0.0; ds <= length; ds += 2.0, ++n) {
+    const Vec2 p = a.reference.at(a.target_s + ds).position;
+    total += std::abs(b.reference.project(p).d);
+  }
+  return total / n;
+}
+
+}  // namespace
+
+PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double heading,
+                              const std::vector<Vec2>& history, const PathSearchSettings& settings) {
+  PathSearchResult result;
+  if (!std::isfinite(position.x()) || !std::isfinite(position.y()) || !std::isfinite(heading)) {
+    result.failure = "non-finite target state";
+    return result;
+  }
+  const double max_heading = settings.root_heading_deg * std::numbers::pi / 180.0;
+  std::vector<LaneId> roots;
+  for (const LaneHit& hit : map.lanes_within(position, settings.root_radius_m)) {
+    const LaneSegment* lane = map.find(hit.id);
+    if (drivable(*lane) && std::abs(wrap_angle(hit.heading - heading)) <= max_heading) roots.push_back(hit.id);
+  }
+  if (settings.neighbour_roots) {
+    const std::size_t direct = roots.size();
+    for (std::size_t i = 0; i < direct; ++i) {
+      const LaneSegment* lane = map.find(roots[i]);
+      for (const auto& n : {lane->left_neighbour, lane->right_neighbour}) {
+        if (n && n->direction == DrivingDirection::Same && drivable(*map.find(n->id)) &&
+            std::find(roots.begin(), roots.end(), n->id) == roots.end())
+          roots.push_back(n->id);
+      }
+    }
+  }
+  result.roots = roots.size();
+  if (roots.empty()) {
+    char radius[32];
+    std::snprintf(radius, sizeof radius, "%.1f", settings.root_radius_m);
+    result.failure = map.lanes_within(position, settings.root_radius_m).empty()
+                         ? "no lane within " + std::string(radius) + " m"
+                         : "no nearby lane has a compatible heading";
+    return result;
+  }
+
+  std::set<std::vector<LaneId>> seen;
+  std::vector<LanePath> candidates;
+  for (LaneId root : roots) {
+    const LaneSegment* lane = map.find(root);
+    const PolylineProjection proj = project_onto(lane->centerline, position);
+    const double root_length = polyline_length(lane->centerline);
+
+    std::vector<std::vector<LaneId>> backward, forward;
+    std::vector<LaneId> stack{root};
+    backward_dfs(map, stack, settings.backward_m - proj.s, backward);
+    stack = {root};
+    forward_dfs(map, stack, settings.forward_m - (root_length - proj.s), forward);
+
+    // One backward sequence per root: the one the target's history lies closest to.
+    std::vector<LaneId> behind = backward.front();
+    double best_fit = 1e300;
+    for (const auto& seq : backward) {
+      std::vector<LaneId> ordered(seq.rbegin(), seq.rend());
+      const double fit = mean_distance_to(join_centerlines(map, ordered), history);
+      if (fit < best_fit) {
+        best_fit = fit;
+        behind = ordered;
+      }
+    }
+    for (const auto& ahead : forward) {
+      std::vector<LaneId> lanes = behind;
+      lanes.insert(lanes.end(), ahead.begin() + 1, ahead.end());
+      if (!seen.insert(lanes).second) {
+        ++result.duplicates_removed;
+        continue;
+      }
+      LanePath path;
+      path.lanes = lanes;
+      path.root = root;
+      try {
+        path.reference = ReferencePath::from_polyline(cropped(join_centerlines(map, lanes), position, settings));
+      } catch (const std::invalid_argument&) {
+        continue;  // degenerate centerline: no usable path here
+      }
+      path.target_s = path.reference.project(position).s;
+      candidates.push_back(std::move(path));
+    }
+  }
+
+  // Longest first, so a shorter path that coincides with a longer one is the one dropped.
+  std::stable_sort(candidates.begin(), candidates.end(), [](const LanePath& a, const LanePath& b) {
+    return a.reference.length() - a.target_s > b.reference.length() - b.target_s;
+  });
+  for (auto& c : candidates) {
+    bool duplicate = false;
+    for (const auto& kept : result.paths) {
+      if (ahead_distance(c, kept, settings.forward_m) < settings.duplicate_m) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (duplicate) {
+      ++result.duplicates_removed;
+      continue;
+    }
+    if (result.paths.size() >= settings.max_paths) break;
+    result.paths.push_back(std::move(c));
+  }
+  if (result.paths.empty()) result.failure = "no usable reference path";
+  return result;
+}
+
+}  // namespace prime

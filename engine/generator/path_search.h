@@ -1,0 +1,45 @@
+#pragma once
+// Step 2 of PRIME's generator: the lane sequences a target can follow, found by depth-first
+// search along successors (D_F ahead) and predecessors (D_B behind) from the lanes it is on.
+#include "generator/reference_path.h"
+#include "map/lane_map.h"
+#include "params/param_spec.h"
+
+#include <string>
+#include <vector>
+
+namespace prime {
+
+struct PathSearchSettings {
+  double forward_m = 140.0;    // D_F
+  double backward_m = 20.0;    // D_B
+  double root_radius_m = 2.5;  // lanes whose centerline passes this close are roots
+  double root_heading_deg = 60.0;
+  bool neighbour_roots = true;  // also start on same-direction neighbours (lane changes)
+  double duplicate_m = 0.5;     // paths whose centerlines stay this close ahead are one
+  std::size_t max_paths = 24;
+
+  static std::vector<ParamSpec> param_specs();
+  static PathSearchSettings from(const ParamSet& params);
+};
+
+struct LanePath {
+  std::vector<LaneId> lanes;  // backward part, root, forward part, in driving order
+  LaneId root = 0;
+  ReferencePath reference;
+  double target_s = 0.0;  // the target's projection on the reference
+};
+
+struct PathSearchResult {
+  std::vector<LanePath> paths;
+  std::size_t roots = 0;
+  std::size_t duplicates_removed = 0;
+  std::string failure;  // why there is no path, when `paths` is empty
+};
+
+// `history` are the target's observed positions, oldest first; they choose the backward
+// sequence that fits the target's past best.
+PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double heading,
+                              const std::vector<Vec2>& history, const PathSearchSettings& settings);
+
+}  // namespace prime

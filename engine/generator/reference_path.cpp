@@ -1,0 +1,203 @@
+#include "generator/reference_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace prime {
+
+namespace {
+
+// Natural cubic spline through (t_i, y_i): second derivatives by the tridiagonal system.
+struct CubicSpline {
+  std::vector<double> t, y, m;  // m = second derivatives at the knots
+
+  CubicSpline(std::vector<double> knots, std::vector<double> values) : t(std::move(knots)), y(std::move(values)) {
+    const std::size_t n = t.size();
+    m.assign(n, 0.0);
+    if (n < 3) return;
+    std::vector<double> c(n, 0.0), r(n, 0.0);
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
+      const double diag = 2.0 * (h0 + h1);
+      const double rhs = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
+      const double denom = diag - h0 * c[i - 1];
+      c[i] = h1 / denom;
+      r[i] = (rhs - h0 * r[i - 1]) / denom;
+    }
+    for (std::size_t i = n - 2; i >= 1; --i) {
+      m[i] = r[i] - c[i] * m[i + 1];
+      if (i == 1) break;
+    }
+  }
+
+  // Value and first three derivatives at u.
+  std::array<double, 4> eval(double u) const {
+    const std::size_t n = t.size();
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), u) - t.begin());
+    i = std::clamp<std::size_t>(i, 1, n - 1) - 1;
+    const double h = t[i + 1] - t[i];
+    const double a = (t[i + 1] - u) / h, b = (u - t[i]) / h;
+    const double v = a * y[i] + b * y[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0;
+    const double d1 = (y[i + 1] - y[i]) / h - (3.0 * a * a - 1.0) * h / 6.0 * m[i] + (3.0 * b * b - 1.0) * h / 6.0 * m[i + 1];
+    const double d2 = a * m[i] + b * m[i + 1];
+    const double d3 = (m[i + 1] - m[i]) / h;
+    return {v, d1, d2, d3};
+  }
+};
+
+Polyline without_near_duplicates(const Polyline& raw) {
+  Polyline out;
+  for (const Vec2& p : raw) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) throw std::invalid_argument("reference path: non-finite point");
+    if (out.empty() || (p - out.back()).norm() > 0.1) out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, double smoothing_m) {
+  const Polyline clean = without_near_duplicates(raw);
+  if (clean.size() < 2) throw std::invalid_argument("reference path needs two distinct points");
+  if (!(spacing > 0.0)) throw std::invalid_argument("reference path spacing must be positive");
+
+  // Uniform 1 m resampling, then a moving average over +-smoothing_m that leaves the end
+  // points where they are: it removes the kinks at lane joints without cutting corners of
+  // real curves (radius >> smoothing window).
+  const double total = polyline_length(clean);
+  const std::size_t count = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(total)) + 1);
+  const Polyline uniform = resample_by_count(clean, count);
+  const int half = std::max(0, static_cast<int>(std::lround(smoothing_m * static_cast<double>(count - 1) / total)));
+  Polyline smooth(uniform.size());
+  for (std::size_t i = 0; i < uniform.size(); ++i) {
+    const int reach = std::min<int>({half, static_cast<int>(i), static_cast<int>(uniform.size() - 1 - i)});
+    Vec2 sum = Vec2::Zero();
+    for (int k = -reach; k <= reach; ++k) sum += uniform[static_cast<std::size_t>(static_cast<int>(i) + k)];
+    smooth[i] = sum / static_cast<double>(2 * reach + 1);
+  }
+
+  std::vector<double> knots = cumulative_arc_length(smooth);
+  std::vector<double> xs, ys;
+  for (const Vec2& p : smooth) {
+    xs.push_back(p.x());
+    ys.push_back(p.y());
+  }
+  const CubicSpline sx(knots, xs), sy(knots, ys);
+
+  ReferencePath path;
+  path.spacing_ = spacing;
+  const double chord = knots.back();
+  const std::size_t n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(chord / spacing)) + 1);
+  double s = 0.0;
+  Vec2 prev = Vec2::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = chord * static_cast<double>(i) / static_cast<double>(n - 1);
+    const auto X = sx.eval(u), Y = sy.eval(u);
+    const Vec2 p(X[0], Y[0]);
+    if (i > 0) s += (p - prev).norm();
+    prev = p;
+    const double speed2 = X[1] * X[1] + Y[1] * Y[1];
+    const double speed = std::sqrt(speed2);
+    const double cross = X[1] * Y[2] - Y[1] * X[2];
+    ReferencePoint rp;
+    rp.s = s;
+    rp.position = p;
+    rp.heading = std::atan2(Y[1], X[1]);
+    rp.cos_heading = X[1] / speed;
+    rp.sin_heading = Y[1] / speed;
+    rp.kappa = cross / (speed2 * speed);
+    // d kappa / du of kappa = cross / |r'|^3, divided by |r'| to get d / ds.
+    const double dcross = X[1] * Y[3] - Y[1] * X[3];
+    const double dspeed2 = 2.0 * (X[1] * X[2] + Y[1] * Y[2]);
+    rp.dkappa = (dcross / (speed2 * speed) - 1.5 * cross * dspeed2 / (speed2 * speed2 * speed)) / speed;
+    path.stations_.push_back(rp);
+  }
+  return path;
+}
+
+ReferencePoint ReferencePath::at(double s) const {
+  const ReferencePoint& first = stations_.front();
+  const ReferencePoint& last = stations_.back();
+  auto straight = [](const ReferencePoint& end, double ds) {
+    ReferencePoint r = end;
+    r.s = end.s + ds;
+    r.position += ds * Vec2(std::cos(end.heading), std::sin(end.heading));
+    r.kappa = 0.0;
+    r.dkappa = 0.0;
+    return r;
+  };
+  if (s <= first.s) return straight(first, s - first.s);
+  if (s >= last.s) return straight(last, s - last.s);
+  // Stations are nearly uniform in s: start from the guess and walk to the bracket.
+  std::size_t i = std::min(stations_.size() - 2, static_cast<std::size_t>(s / spacing_));
+  while (i > 0 && stations_[i].s > s) --i;
+  while (i + 2 < stations_.size() && stations_[i + 1].s < s) ++i;
+  const ReferencePoint& a = stations_[i];
+  const ReferencePoint& b = stations_[i + 1];
+  const double u = (s - a.s) / (b.s - a.s);
+  ReferencePoint r;
+  r.s = s;
+  r.position = a.position + u * (b.position - a.position);
+  r.heading = a.heading + u * wrap_angle(b.heading - a.heading);
+  r.kappa = a.kappa + u * (b.kappa - a.kappa);
+  r.dkappa = a.dkappa + u * (b.dkappa - a.dkappa);
+  r.cos_heading = std::cos(r.heading);
+  r.sin_heading = std::sin(r.heading);
+  return r;
+}
+
+PathProjection ReferencePath::project(const Vec2& p) const {
+  // Coarse pass over every 8th station, then the exact segment search around the best.
+  const std::size_t n = stations_.size();
+  constexpr std::size_t kStride = 8;
+  std::size_t coarse = 0;
+  double coarse_d2 = 1e300;
+  for (std::size_t i = 0; i < n; i += kStride) {
+    const double d2 = (stations_[i].position - p).squaredNorm();
+    if (d2 < coarse_d2) {
+      coarse_d2 = d2;
+      coarse = i;
+    }
+  }
+  if ((stations_.back().position - p).squaredNorm() < coarse_d2) coarse = n - 1;
+  const std::size_t lo = coarse > 2 * kStride ? coarse - 2 * kStride : 0;
+  const std::size_t hi = std::min(n - 1, coarse + 2 * kStride);
+  std::size_t best = lo;
+  double best_d2 = 1e300;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const Vec2 a = stations_[i].position, ab = stations_[i + 1].position - a;
+    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const double d2 = (a + u * ab - p).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  const ReferencePoint& a = stations_[best];
+  const ReferencePoint& b = stations_[best + 1];
+  const Vec2 ab = b.position - a.position;
+  double s = a.s + (p - a.position).dot(ab) / ab.norm();
+  // Inside the path the foot stays on its segment; past either end it may run onto the
+  // straight extension.
+  if (best > 0) s = std::max(s, a.s);
+  if (best + 2 < stations_.size()) s = std::min(s, b.s);
+  // Newton steps on the along-tangent residual make the foot exactly perpendicular to the
+  // interpolated tangent, so r(s) + d n(s) gives the point back.
+  ReferencePoint r = at(s);
+  for (int iter = 0; iter < 3; ++iter) {
+    const Vec2 t(std::cos(r.heading), std::sin(r.heading));
+    const Vec2 off = p - r.position;
+    const double along = off.dot(t);
+    if (std::abs(along) < 1e-9) break;
+    const double d = t.x() * off.y() - t.y() * off.x();
+    const double denom = 1.0 - r.kappa * d;
+    s += along / (std::abs(denom) > 0.1 ? denom : 1.0);
+    r = at(s);
+  }
+  const Vec2 t(std::cos(r.heading), std::sin(r.heading));
+  const Vec2 off = p - r.position;
+  return {s, t.x() * off.y() - t.y() * off.x(), r};
+}
+
+}  // namespace prime

@@ -1,0 +1,83 @@
+#include "generator/frenet.h"
+#include "generator/reference_path.h"
+#include "engine/generator/test_scenes.h"
+
+#include <gtest/gtest.h>
+
+namespace prime {
+namespace {
+
+TEST(ReferencePath, CircleHasCurvatureOneOverR) {
+  const double R = 40.0;
+  const ReferencePath path = ReferencePath::from_polyline(testing::arc(R, 0.0, std::numbers::pi));
+  // The +-2 m smoothing that removes kinks at lane joints pulls a curve of radius R inwards
+  // by about R (1 - mean cos(k / R)) = 2.5 cm at R = 40: allowed for, and no more.
+  EXPECT_NEAR(path.length(), R * std::numbers::pi, 0.1);
+  // Away from the free ends (the natural spline straightens there), kappa = 1/R, dkappa = 0.
+  for (double s = 10.0; s < path.length() - 10.0; s += 3.7) {
+    const ReferencePoint r = path.at(s);
+    EXPECT_NEAR(r.kappa, 1.0 / R, 2e-4) << s;
+    EXPECT_NEAR(r.dkappa, 0.0, 1e-4) << s;
+    EXPECT_NEAR(r.position.norm(), R, 0.03);
+  }
+  // Beyond the ends it continues straight.
+  const ReferencePoint past = path.at(path.length() + 5.0);
+  EXPECT_EQ(past.kappa, 0.0);
+  EXPECT_NEAR((past.position - path.stations().back().position).norm(), 5.0, 1e-9);
+}
+
+TEST(ReferencePath, ProjectionIsExactOnTheCurve) {
+  const ReferencePath path = ReferencePath::from_polyline(testing::arc(25.0, -1.0, 1.5));
+  for (double s = 2.0; s < path.length() - 2.0; s += 5.3) {
+    for (double d : {-3.0, -0.5, 0.0, 2.0}) {
+      const ReferencePoint r = path.at(s);
+      const Vec2 p = r.position + d * Vec2(-std::sin(r.heading), std::cos(r.heading));
+      const PathProjection proj = path.project(p);
+      EXPECT_NEAR(proj.s, s, 1e-3);
+      EXPECT_NEAR(proj.d, d, 1e-3);
+    }
+  }
+}
+
+TEST(Frenet, RoundTripOnACurveKeepsTheFullState) {
+  const ReferencePath path = ReferencePath::from_polyline(testing::arc(30.0, 0.0, 2.0));
+  const CartesianState cases[] = {
+      {Vec2::Zero(), 0.0, 12.0, 1.5, 0.02},
+      {Vec2::Zero(), 0.3, 5.0, -2.0, 0.1},
+      {Vec2::Zero(), -0.2, 20.0, 0.0, -0.01},
+  };
+  for (double s : {8.0, 20.0, 40.0}) {
+    for (double d : {-2.0, 0.0, 1.5}) {
+      for (CartesianState c : cases) {
+        const ReferencePoint r = path.at(s);
+        c.position = r.position + d * Vec2(-std::sin(r.heading), std::cos(r.heading));
+        c.heading = r.heading + c.heading;
+        const PathProjection foot = path.project(c.position);
+        FrenetState f;
+        ASSERT_TRUE(cartesian_to_frenet(foot.reference, c, f));
+        EXPECT_NEAR(f.d, d, 1e-3);
+        CartesianState back;
+        ASSERT_TRUE(frenet_to_cartesian(path.at(f.s), f, back));
+        EXPECT_LT((back.position - c.position).norm(), 0.01);
+        EXPECT_NEAR(wrap_angle(back.heading - c.heading), 0.0, 1e-6);
+        EXPECT_NEAR(back.speed, c.speed, 1e-6);
+        EXPECT_NEAR(back.accel, c.accel, 1e-6);
+        EXPECT_NEAR(back.kappa, c.kappa, 1e-6);
+      }
+    }
+  }
+}
+
+TEST(Frenet, SingularStatesAreRefused) {
+  ReferencePoint r;
+  r.kappa = 0.5;  // centre of curvature 2 m to the left
+  FrenetState f{0, 10, 0, 2.5, 0, 0};
+  CartesianState out;
+  EXPECT_FALSE(frenet_to_cartesian(r, f, out));
+  const CartesianState sideways{Vec2(0, 0), std::numbers::pi / 2, 5.0, 0, 0};
+  FrenetState g;
+  EXPECT_FALSE(cartesian_to_frenet(ReferencePoint{}, sideways, g));
+}
+
+}  // namespace
+}  // namespace prime
