@@ -45,16 +45,21 @@ int run_synth(const ParsedArgs& args) {
   const std::uint64_t count = parse_count("count", args.get("count").value_or("24"));
   const std::uint64_t first = parse_count("first", args.get("first").value_or("0"));
   const synth::SynthOptions options = options_from(args);
+  const std::string format_name = args.get("format").value_or("csv");
+  const io::ScenarioFormat format = format_name == "csv"       ? io::ScenarioFormat::Csv
+                                    : format_name == "parquet" ? io::ScenarioFormat::Parquet
+                                    : format_name == "both"    ? io::ScenarioFormat::Both
+                                                               : throw UsageError("--format expects csv, parquet or both, got '" + format_name + "'");
 
   nlohmann::ordered_json scenes = nlohmann::ordered_json::array();
   std::map<std::string, int> roads, focal_maneuvers, track_maneuvers, defects;
   std::uintmax_t bytes = 0;
   for (std::uint64_t i = first; i < first + count; ++i) {
     const synth::SynthScene scene = synth::generate_scene(seed, i, options);
-    const io::WrittenScene written = io::write_synth_scene(out, scene);
+    const io::WrittenScene written = io::write_synth_scene(out, scene, format);
     std::uintmax_t scene_bytes = 0;
-    for (const auto& f : {written.scenario_csv, written.map_json, written.meta_json})
-      scene_bytes += std::filesystem::file_size(f);
+    for (const auto& f : {written.scenario_csv, written.scenario_parquet, written.map_json, written.meta_json})
+      if (!f.empty()) scene_bytes += std::filesystem::file_size(f);
     bytes += scene_bytes;
     const std::string road = synth::to_string(scene.road);
     const std::string maneuver = synth::to_string(scene.focal_maneuver);
@@ -113,6 +118,7 @@ std::vector<CommandSpec> synth_commands() {
             {"seed", "N", "random seed; the same seed gives byte-identical files (default 7)"},
             {"count", "M", "number of scenes (default 24: covers every road type and maneuver)"},
             {"first", "I", "index of the first scene (default 0); scene i is the same in any run"},
+            {"format", "csv|parquet|both", "scenario table format (default csv; both writes row-identical twins)"},
             {"param", "name=value", param_doc(), true},
             {"json", "", "print one JSON document: scenes written, per-road and per-maneuver counts"}},
            run_synth}};

@@ -1,5 +1,8 @@
 #include "io/av2_writer.h"
 
+#include "io/csv_table.h"
+#include "io/parquet/parquet_writer.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -178,17 +181,81 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
-WrittenScene write_synth_scene(const std::filesystem::path& out_root, const synth::SynthScene& scene) {
+std::string av2_scenario_parquet_from_csv(const std::string& name, const std::string& csv_text) {
+  const CsvTable table = CsvTable::parse(name, csv_text);
+  enum class Kind { Boolean, Integer, Double, Text };
+  const std::vector<std::pair<std::string, Kind>> schema = {
+      {"observed", Kind::Boolean},       {"track_id", Kind::Text},        {"object_type", Kind::Text},
+      {"object_category", Kind::Integer}, {"timestep", Kind::Integer},     {"position_x", Kind::Double},
+      {"position_y", Kind::Double},      {"heading", Kind::Double},       {"velocity_x", Kind::Double},
+      {"velocity_y", Kind::Double},      {"scenario_id", Kind::Text},     {"start_timestamp", Kind::Integer},
+      {"end_timestamp", Kind::Integer},  {"num_timestamps", Kind::Integer}, {"focal_track_id", Kind::Text},
+      {"city", Kind::Text},              {"map_id", Kind::Integer},       {"slice_id", Kind::Text}};
+  std::vector<parquet::ColumnToWrite> columns;
+  for (const auto& [column_name, kind] : schema) {
+    const std::size_t c = table.column(column_name);
+    parquet::ColumnToWrite out;
+    out.column.name = column_name;
+    out.optional = true;  // as in the official files, every column is OPTIONAL (no nulls)
+    out.column.valid.assign(table.rows(), 1);
+    switch (kind) {
+      case Kind::Boolean: {
+        std::vector<std::uint8_t> v;
+        for (std::size_t r = 0; r < table.rows(); ++r) v.push_back(table.boolean(r, c) ? 1 : 0);
+        out.column.type = parquet::PhysicalType::Boolean;
+        out.column.values = std::move(v);
+        out.options.encoding = parquet::Encoding::Rle;
+        break;
+      }
+      case Kind::Integer: {
+        std::vector<std::int64_t> v;
+        for (std::size_t r = 0; r < table.rows(); ++r) v.push_back(table.integer(r, c));
+        out.column.type = parquet::PhysicalType::Int64;
+        out.column.values = std::move(v);
+        break;
+      }
+      case Kind::Double: {
+        std::vector<double> v;
+        for (std::size_t r = 0; r < table.rows(); ++r) v.push_back(table.number(r, c));
+        out.column.type = parquet::PhysicalType::Double;
+        out.column.values = std::move(v);
+        break;
+      }
+      case Kind::Text: {
+        std::vector<std::string> v;
+        for (std::size_t r = 0; r < table.rows(); ++r) v.push_back(table.text(r, c));
+        out.column.type = parquet::PhysicalType::ByteArray;
+        out.column.values = std::move(v);
+        out.options.encoding = parquet::Encoding::RleDictionary;
+        break;
+      }
+    }
+    columns.push_back(std::move(out));
+  }
+  parquet::WriteOptions options;
+  options.created_by = "prime synth";
+  return parquet::write_parquet(columns, options);
+}
+
+WrittenScene write_synth_scene(const std::filesystem::path& out_root, const synth::SynthScene& scene,
+                               ScenarioFormat format) {
   WrittenScene w;
   w.folder = out_root / scene.scenario_id;
   std::error_code ec;
   std::filesystem::create_directories(w.folder, ec);
   if (ec) throw std::runtime_error("cannot create " + w.folder.string() + ": " + ec.message());
-  w.scenario_csv = w.folder / ("scenario_" + scene.scenario_id + ".csv");
   w.map_json = w.folder / ("log_map_archive_" + scene.scenario_id + ".json");
   w.meta_json = w.folder / "scene_meta.json";
   const Av2ScenarioHeader header{scene.scenario_id, scene.start_timestamp_ns, scene.city, scene.map_id, scene.slice_id};
-  write_text(w.scenario_csv, av2_scenario_csv(scene.scene, header));
+  const std::string csv = av2_scenario_csv(scene.scene, header);
+  if (format != ScenarioFormat::Parquet) {
+    w.scenario_csv = w.folder / ("scenario_" + scene.scenario_id + ".csv");
+    write_text(w.scenario_csv, csv);
+  }
+  if (format != ScenarioFormat::Csv) {
+    w.scenario_parquet = w.folder / ("scenario_" + scene.scenario_id + ".parquet");
+    write_text(w.scenario_parquet, av2_scenario_parquet_from_csv(w.scenario_parquet.string(), csv));
+  }
   write_text(w.map_json, av2_map_json(scene.network));
   write_text(w.meta_json, synth_scene_meta_json(scene));
   return w;

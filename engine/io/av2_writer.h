@@ -34,18 +34,27 @@ struct Av2ScenarioHeader {
 // steps ascending; observed = step < scene.observed_steps.
 std::string av2_scenario_csv(const Scene& scene, const Av2ScenarioHeader& header);
 
+// The same table as a parquet file in the official schema (BOOLEAN observed, INT64
+// integers, DOUBLE coordinates, STRING text; SNAPPY, dictionary-encoded text columns),
+// converted from the CSV text so the two are row-for-row identical. `name` labels errors.
+std::string av2_scenario_parquet_from_csv(const std::string& name, const std::string& csv_text);
+
 // The sidecar: generator, seed, road, maneuvers per track id and the defects injected.
 std::string synth_scene_meta_json(const synth::SynthScene& scene);
 
+enum class ScenarioFormat { Csv, Parquet, Both };
+
 struct WrittenScene {
   std::filesystem::path folder;
-  std::filesystem::path scenario_csv;
+  std::filesystem::path scenario_csv;      // empty when not written
+  std::filesystem::path scenario_parquet;  // empty when not written
   std::filesystem::path map_json;
   std::filesystem::path meta_json;
 };
 
-// Creates <out_root>/<scenario_id>/ and writes the three files (replacing earlier ones).
-// Throws std::runtime_error when a file cannot be written.
-WrittenScene write_synth_scene(const std::filesystem::path& out_root, const synth::SynthScene& scene);
+// Creates <out_root>/<scenario_id>/ and writes the scenario table(s), the map and the
+// sidecar (replacing earlier ones). Throws std::runtime_error when a file cannot be written.
+WrittenScene write_synth_scene(const std::filesystem::path& out_root, const synth::SynthScene& scene,
+                               ScenarioFormat format = ScenarioFormat::Csv);
 
 }  // namespace prime::io
