@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -23,7 +24,10 @@ struct CliRun {
 };
 
 CliRun run_prime(const std::string& args) {
-  const fs::path err_file = fs::path(PRIME_BINARY_DIR) / "test-scratch" / "cli_stderr.txt";
+  // One file per process and call: ctest runs test cases in parallel processes.
+  static int calls = 0;
+  const fs::path err_file = fs::path(PRIME_BINARY_DIR) / "test-scratch" /
+                            ("cli_stderr_" + std::to_string(getpid()) + "_" + std::to_string(calls++) + ".txt");
   fs::create_directories(err_file.parent_path());
   const std::string cmd = std::string(PRIME_EXE) + " " + args + " 2>" + err_file.string();
   CliRun r;
@@ -34,6 +38,7 @@ CliRun run_prime(const std::string& args) {
   const int raw = pclose(pipe);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   r.err = read_file(err_file);
+  fs::remove(err_file);
   return r;
 }
 

@@ -1,0 +1,168 @@
+#include "metrics/forecast_metrics.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace prime {
+
+std::vector<ParamSpec> MetricSettings::param_specs() {
+  const MetricSettings d;
+  return {
+      {"metrics.miss_threshold_m", d.miss_threshold_m, 0.1, 10.0, 0.1, "m", "Miss rate: best endpoint farther than this from the truth"},
+      {"metrics.probability_floor", d.probability_floor, 0.001, 1.0, 0.001, "prob", "p-minADE/p-minFDE add min(-log p, -log floor), as argoverse-api"},
+      {"metrics.infeasible_curvature", d.infeasible_curvature, 0.01, 2.0, 0.01, "1/m", "A predicted trajectory is infeasible where its spline curvature exceeds this"},
+  };
+}
+
+MetricSettings MetricSettings::from(const ParamSet& params) {
+  MetricSettings s;
+  s.miss_threshold_m = params.get("metrics.miss_threshold_m");
+  s.probability_floor = params.get("metrics.probability_floor");
+  s.infeasible_curvature = params.get("metrics.infeasible_curvature");
+  return s;
+}
+
+namespace {
+double ade(const Polyline& a, const Polyline& b) {
+  double total = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) total += (a[i] - b[i]).norm();
+  return total / static_cast<double>(a.size());
+}
+double fde(const Polyline& a, const Polyline& b) { return (a.back() - b.back()).norm(); }
+bool finite(const Polyline& p) {
+  return std::all_of(p.begin(), p.end(), [](const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); });
+}
+}  // namespace
+
+SampleMetrics forecast_metrics(const Forecast& forecast, const Polyline& gt, std::size_t k, const MetricSettings& settings) {
+  const std::size_t n = forecast.trajectories.size();
+  if (n == 0) throw MetricsError("forecast has no trajectory");
+  if (k == 0) throw MetricsError("K must be at least 1");
+  if (gt.empty() || !finite(gt)) throw MetricsError("ground truth is empty or not finite");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (forecast.trajectories[i].size() != gt.size())
+      throw MetricsError("trajectory " + std::to_string(i) + " has " + std::to_string(forecast.trajectories[i].size()) +
+                         " points, the ground truth " + std::to_string(gt.size()));
+    if (!finite(forecast.trajectories[i])) throw MetricsError("trajectory " + std::to_string(i) + " has a non-finite point");
+  }
+  const bool with_p = !forecast.probabilities.empty();
+  if (with_p) {
+    if (forecast.probabilities.size() != n)
+      throw MetricsError("expected one probability per trajectory (" + std::to_string(n) + "), got " +
+                         std::to_string(forecast.probabilities.size()));
+    double sum = 0.0;
+    for (double p : forecast.probabilities) {
+      if (!std::isfinite(p) || p < 0.0) throw MetricsError("probabilities must be finite and non-negative");
+      sum += p;
+    }
+    if (std::abs(sum - 1.0) > settings.probability_tolerance)
+      throw MetricsError("probabilities sum to " + std::to_string(sum) + ", expected 1");
+  }
+
+  // Which K trajectories count: the most likely (stable on ties), or the first K.
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  if (with_p)
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return forecast.probabilities[a] > forecast.probabilities[b]; });
+  SampleMetrics m;
+  m.k_used = std::min(k, n);
+  order.resize(m.k_used);
+  double pruned_sum = 0.0;
+  if (with_p)
+    for (std::size_t i : order) pruned_sum += forecast.probabilities[i];
+
+  double best_fde = 1e300;
+  for (std::size_t i : order) {
+    const double f = fde(forecast.trajectories[i], gt);
+    if (f < best_fde) {  // strict: the first of equal endpoints wins, as np.argmin
+      best_fde = f;
+      m.best = i;
+    }
+  }
+  m.min_fde = best_fde;
+  m.min_ade = ade(forecast.trajectories[m.best], gt);
+  m.miss = m.min_fde > settings.miss_threshold_m;
+  if (with_p) {
+    const double p = pruned_sum > 0.0 ? forecast.probabilities[m.best] / pruned_sum : 0.0;
+    const double log_penalty = std::min(p > 0.0 ? -std::log(p) : 1e300, -std::log(settings.probability_floor));
+    m.best_probability = p;
+    m.p_min_ade = m.min_ade + log_penalty;
+    m.p_min_fde = m.min_fde + log_penalty;
+    m.brier_min_fde = m.min_fde + (1.0 - p) * (1.0 - p);
+  }
+  return m;
+}
+
+void MetricTotals::add(const SampleMetrics& m) {
+  ++samples;
+  min_ade += m.min_ade;
+  min_fde += m.min_fde;
+  miss_rate += m.miss ? 1.0 : 0.0;
+  if (m.p_min_ade) {
+    ++with_probabilities;
+    p_min_ade += *m.p_min_ade;
+    p_min_fde += *m.p_min_fde;
+    brier_min_fde += *m.brier_min_fde;
+  }
+}
+
+MetricTotals MetricTotals::mean() const {
+  MetricTotals out = *this;
+  const double n = samples > 0 ? static_cast<double>(samples) : 1.0;
+  const double np = with_probabilities > 0 ? static_cast<double>(with_probabilities) : 1.0;
+  out.min_ade /= n;
+  out.min_fde /= n;
+  out.miss_rate /= n;
+  out.p_min_ade /= np;
+  out.p_min_fde /= np;
+  out.brier_min_fde /= np;
+  return out;
+}
+
+double max_spline_curvature(const Polyline& pts) {
+  const std::size_t n = pts.size();
+  if (n < 3) return 0.0;
+  // Cubic spline per coordinate with unit knot spacing and not-a-knot ends (scipy's
+  // CubicSpline default): interior rows M[i-1] + 4 M[i] + M[i+1] = 6 (y[i+1] - 2 y[i] + y[i-1]),
+  // end rows M[0] - 2 M[1] + M[2] = 0 (continuous third derivative at the second knot).
+  // Natural ends (M = 0) would bend the curve wrongly near both ends: +27 % on a circle.
+  const auto N = static_cast<Eigen::Index>(n);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+  Eigen::MatrixXd rhs(N, 2);
+  A(0, 0) = 1.0, A(0, 1) = -2.0, A(0, 2) = 1.0;
+  A(N - 1, N - 3) = 1.0, A(N - 1, N - 2) = -2.0, A(N - 1, N - 1) = 1.0;
+  rhs.row(0).setZero();
+  rhs.row(N - 1).setZero();
+  for (Eigen::Index i = 1; i + 1 < N; ++i) {
+    A(i, i - 1) = 1.0, A(i, i) = 4.0, A(i, i + 1) = 1.0;
+    const auto k = static_cast<std::size_t>(i);
+    rhs.row(i) = 6.0 * (pts[k + 1] - 2.0 * pts[k] + pts[k - 1]).transpose();
+  }
+  if (n == 3) {  // not-a-knot on three points: one parabola through all
+    A.row(0) << 1.0, -1.0, 0.0;
+    A.row(2) << 0.0, -1.0, 1.0;
+  }
+  const Eigen::MatrixXd M = A.partialPivLu().solve(rhs);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    // First derivative at knot i from the segment starting there (or ending, at the last).
+    const auto r = static_cast<Eigen::Index>(i);
+    Vec2 d1;
+    if (i + 1 < n) d1 = pts[i + 1] - pts[i] - (2.0 * M.row(r) + M.row(r + 1)).transpose() / 6.0;
+    else d1 = pts[i] - pts[i - 1] + (M.row(r - 1) + 2.0 * M.row(r)).transpose() / 6.0;
+    const double speed = d1.norm();
+    if (speed < 1e-3) continue;
+    worst = std::max(worst, std::abs(d1.x() * M(r, 1) - d1.y() * M(r, 0)) / (speed * speed * speed));
+  }
+  return worst;
+}
+
+bool is_infeasible(const Polyline& trajectory, const MetricSettings& settings) {
+  return max_spline_curvature(trajectory) > settings.infeasible_curvature;
+}
+
+}  // namespace prime
