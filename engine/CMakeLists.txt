@@ -7,6 +7,7 @@ file(GLOB_RECURSE PRIME_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/params/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/estimation/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/generator/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
 add_library(prime_engine STATIC ${PRIME_ENGINE_SOURCES})
 target_include_directories(prime_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

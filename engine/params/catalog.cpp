@@ -3,6 +3,7 @@
 #include "estimation/state_estimate.h"
 #include "generator/candidates.h"
 #include "generator/path_search.h"
+#include "metrics/forecast_metrics.h"
 #include "scene/samples.h"
 
 namespace prime {
@@ -17,6 +18,7 @@ std::vector<ParamSpec> all_param_specs() {
   add(PathSearchSettings::param_specs());
   add(SamplingSettings::param_specs());
   add(ConstraintSettings::param_specs());
+  add(MetricSettings::param_specs());
   return all;
 }
 
