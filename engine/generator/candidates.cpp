@@ -140,6 +140,76 @@ struct LateralProfile {
   std::vector<double> d, d_d, d_dd;
 };
 
+// Every lateral profile on one longitudinal profile. Step-major, so each reference point
+// is loaded once for all the lateral profiles that use it. A state the conversion refuses
+// keeps the reference position and marks the candidate with reject_step (reason Singular
+// is set by check_constraints).
+std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector<LateralProfile>& lateral,
+                               const std::vector<double>& times, std::size_t path, std::size_t speed_index) {
+  const std::size_t steps = times.size();
+  std::vector<Candidate> batch(lateral.size());
+  for (std::size_t j = 0; j < lateral.size(); ++j) {
+    Candidate& c = batch[j];
+    c.path = path;
+    c.speed_index = speed_index;
+    c.offset_index = j;
+    c.end_speed = lon.end_speed;
+    c.end_offset = lateral[j].end_offset;
+    c.states.resize(steps);
+  }
+  for (std::size_t k = 0; k < steps; ++k) {
+    const ReferencePoint& ref = lon.ref[k];
+    for (std::size_t j = 0; j < lateral.size(); ++j) {
+      const LateralProfile& lat = lateral[j];
+      const FrenetState fs{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
+      CartesianState cart;
+      TrajectoryState& st = batch[j].states[k];
+      st.t = times[k];
+      st.s = fs.s;
+      st.d = fs.d;
+      if (!frenet_to_cartesian(ref, fs, cart)) {
+        if (batch[j].reject_step < 0) batch[j].reject_step = static_cast<int>(k);
+        st.position = ref.position;
+        continue;
+      }
+      st.position = cart.position;
+      st.heading = cart.heading;
+      st.speed = cart.speed;
+      st.accel = cart.accel;
+      st.kappa = cart.kappa;
+    }
+  }
+  return batch;
+}
+
+// Environmental checks over the whole horizon first, then kinematic ones step by step;
+// the first failure is the candidate's reason.
+void check_constraints(Candidate& c, const LongitudinalProfile& lon, const LaneMap& map,
+                       const std::vector<ObstacleBox>& obstacles, const ConstraintSettings& cs) {
+  const int singular_at = c.reject_step;
+  c.reject_step = -1;
+  auto reject = [&](RejectReason r, std::size_t k) {
+    c.reason = r;
+    c.reject_step = static_cast<int>(k);
+  };
+  const std::size_t steps = c.states.size();
+  if (cs.environment) {
+    for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
+      if (!map.on_road_surface(c.states[k].position)) reject(RejectReason::OffRoad, k);
+      for (const ObstacleBox& box : obstacles)
+        if (c.feasible() && box.contains(c.states[k].position)) reject(RejectReason::Obstacle, k);
+    }
+  }
+  for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
+    const TrajectoryState& st = c.states[k];
+    if (static_cast<int>(k) == singular_at) reject(RejectReason::Singular, k);
+    else if (lon.s_d[k] < -0.05) reject(RejectReason::Reverse, k);
+    else if (st.speed > cs.max_speed) reject(RejectReason::Speed, k);
+    else if (std::abs(st.accel) > cs.max_accel) reject(RejectReason::Acceleration, k);
+    else if (std::abs(st.kappa) > cs.max_curvature) reject(RejectReason::Curvature, k);
+  }
+}
+
 }  // namespace
 
 CandidateSet generate_candidates(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings) {
@@ -235,55 +305,9 @@ CandidateSet generate_candidates(const Scene& scene, const PredictionSample& sam
     }
 
     for (std::size_t i = 0; i < longitudinal.size(); ++i) {
-      const LongitudinalProfile& lon = longitudinal[i];
-      for (std::size_t j = 0; j < lateral.size(); ++j) {
-        const LateralProfile& lat = lateral[j];
-        Candidate c;
-        c.path = out.paths.size();
-        c.speed_index = i;
-        c.offset_index = j;
-        c.end_speed = lon.end_speed;
-        c.end_offset = lat.end_offset;
-        c.states.resize(steps);
-        int singular_at = -1;
-        for (std::size_t k = 0; k < steps; ++k) {
-          const FrenetState fs{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
-          CartesianState cart;
-          TrajectoryState& st = c.states[k];
-          st.t = times[k];
-          st.s = fs.s;
-          st.d = fs.d;
-          if (!frenet_to_cartesian(lon.ref[k], fs, cart)) {
-            if (singular_at < 0) singular_at = static_cast<int>(k);
-            st.position = lon.ref[k].position;
-            continue;
-          }
-          st.position = cart.position;
-          st.heading = cart.heading;
-          st.speed = cart.speed;
-          st.accel = cart.accel;
-          st.kappa = cart.kappa;
-        }
-        auto reject = [&](RejectReason r, std::size_t k) {
-          c.reason = r;
-          c.reject_step = static_cast<int>(k);
-        };
-        // Environmental checks over the whole horizon first, then kinematic ones.
-        if (cs.environment) {
-          for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-            if (!map.on_road_surface(c.states[k].position)) reject(RejectReason::OffRoad, k);
-            for (const ObstacleBox& box : obstacles)
-              if (c.feasible() && box.contains(c.states[k].position)) reject(RejectReason::Obstacle, k);
-          }
-        }
-        for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-          const TrajectoryState& st = c.states[k];
-          if (static_cast<int>(k) == singular_at) reject(RejectReason::Singular, k);
-          else if (lon.s_d[k] < -0.05) reject(RejectReason::Reverse, k);
-          else if (st.speed > cs.max_speed) reject(RejectReason::Speed, k);
-          else if (std::abs(st.accel) > cs.max_accel) reject(RejectReason::Acceleration, k);
-          else if (std::abs(st.kappa) > cs.max_curvature) reject(RejectReason::Curvature, k);
-        }
+      std::vector<Candidate> batch = combine(longitudinal[i], lateral, times, out.paths.size(), i);
+      for (Candidate& c : batch) {
+        check_constraints(c, longitudinal[i], map, obstacles, cs);
         if (c.feasible()) {
           ++summary.feasible;
           out.feasible.push_back(std::move(c));

@@ -3,6 +3,8 @@
 // path, using the reference's heading, curvature and curvature derivative at the foot point.
 #include "generator/reference_path.h"
 
+#include <cmath>
+
 namespace prime {
 
 // Time derivatives along (s) and across (d) the reference path.
@@ -19,12 +21,55 @@ struct CartesianState {
   double kappa = 0.0;   // signed path curvature
 };
 
-// `ref` must be the reference point at state.s. Returns false (leaving `out` untouched)
-// where the state is singular: on the reference's centre of curvature (1 - kappa_r d <= 0)
-// or moving sideways (|heading - theta_r| >= 90 degrees).
-bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& state, CartesianState& out);
+// atan within 2e-6 rad (a minimax polynomial on [0, 1], reflected beyond): the heading of
+// every sampled state needs one, and libm's atan costs as much as the rest of a conversion.
+inline double fast_atan(double x) {
+  const double ax = std::abs(x);
+  const bool reflect = ax > 1.0;
+  const double t = reflect ? 1.0 / ax : ax;
+  const double t2 = t * t;
+  double p = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
+  if (reflect) p = 1.57079632679489661923 - p;
+  return std::copysign(p, x);
+}
 
-// `ref` must be the foot point of state.position (ReferencePath::project).
+// `ref` must be the foot point of state.position (ReferencePath::project). Returns false
+// (leaving `out` untouched) where the state is singular: on the reference's centre of
+// curvature (1 - kappa_r d <= 0) or moving sideways (|heading - theta_r| >= 90 degrees).
 bool cartesian_to_frenet(const ReferencePoint& ref, const CartesianState& state, FrenetState& out);
+
+// `ref` must be the reference point at state.s. Returns false (leaving `out` untouched) on
+// the reference's centre of curvature (1 - kappa_r d <= 0). Inline: it runs for every state
+// of every candidate, and inlining lets the sampler's loop keep the reference in registers.
+// Notation: d' and d'' are derivatives of d with respect to s (not time); the time
+// derivatives follow from d_d = d' s_d and d_dd = d'' s_d^2 + d' s_dd.
+inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st, CartesianState& out) {
+  const double one_minus = 1.0 - ref.kappa * st.d;
+  if (!(one_minus > 1e-6)) return false;
+  const double cos_r = ref.cos_heading, sin_r = ref.sin_heading;
+  // d' from time derivatives; a (nearly) stopped vehicle has no defined lateral slope, and
+  // by continuity of the sampled profiles it moves along the path.
+  const double s_d = st.s_d;
+  double dp = 0.0, dpp = 0.0;
+  if (std::abs(s_d) > 1e-6) {
+    dp = st.d_d / s_d;
+    dpp = (st.d_dd - dp * st.s_dd) / (s_d * s_d);
+  }
+  // delta = atan2(d', 1 - kappa_r d) with one_minus > 0, so cos and tan follow without trig.
+  const double hyp = std::sqrt(one_minus * one_minus + dp * dp);
+  const double cos_delta = one_minus / hyp;
+  const double tan_delta = dp / one_minus;
+  const double delta = fast_atan(tan_delta);
+  const double kappa_r_d_prime = ref.dkappa * st.d + ref.kappa * dp;
+
+  out.position = ref.position + st.d * Vec2(-sin_r, cos_r);
+  out.heading = wrap_angle(ref.heading + delta);
+  out.kappa = (((dpp + kappa_r_d_prime * tan_delta) * cos_delta * cos_delta) / one_minus + ref.kappa) *
+              cos_delta / one_minus;
+  out.speed = std::sqrt(one_minus * one_minus * s_d * s_d + st.d_d * st.d_d);
+  const double delta_prime = one_minus / cos_delta * out.kappa - ref.kappa;
+  out.accel = st.s_dd * one_minus / cos_delta + s_d * s_d / cos_delta * (dp * delta_prime - kappa_r_d_prime);
+  return true;
+}
 
 }  // namespace prime

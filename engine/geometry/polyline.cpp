@@ -110,13 +110,8 @@ bool polygon_contains(const Polyline& polygon, const Vec2& p) {
   return inside;
 }
 
-double wrap_angle(double a) {
+double wrap_angle_slow(double a) {
   constexpr double kPi = std::numbers::pi;
-  // Nearly every call is already in range or one turn off (a difference of two headings):
-  // answer those without fmod, which costs more than the rest of a Frenet conversion.
-  if (a > -kPi && a <= kPi) return a;
-  if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;
-  if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
   if (!std::isfinite(a)) return a;
   a = std::fmod(a + kPi, 2.0 * kPi);
   if (a <= 0.0) a += 2.0 * kPi;

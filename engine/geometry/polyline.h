@@ -50,7 +50,17 @@ double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b);
 // Even-odd rule; the polygon is implicitly closed.
 bool polygon_contains(const Polyline& polygon, const Vec2& p);
 
-// Wraps an angle to (-pi, pi].
-double wrap_angle(double a);
+// The general case of wrap_angle (any number of turns, non-finite passed through).
+double wrap_angle_slow(double a);
+
+// Wraps an angle to (-pi, pi]. Inline: nearly every call is already in range or one turn
+// off (a difference of two headings), and the generator makes millions of them.
+inline double wrap_angle(double a) {
+  constexpr double kPi = 3.14159265358979323846;
+  if (a > -kPi && a <= kPi) return a;
+  if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;
+  if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
+  return wrap_angle_slow(a);
+}
 
 }  // namespace prime

@@ -59,13 +59,21 @@ TEST(Frenet, RoundTripOnACurveKeepsTheFullState) {
         CartesianState back;
         ASSERT_TRUE(frenet_to_cartesian(path.at(f.s), f, back));
         EXPECT_LT((back.position - c.position).norm(), 0.01);
-        EXPECT_NEAR(wrap_angle(back.heading - c.heading), 0.0, 1e-6);
+        EXPECT_NEAR(wrap_angle(back.heading - c.heading), 0.0, 3e-6);  // fast_atan: 2e-6
         EXPECT_NEAR(back.speed, c.speed, 1e-6);
         EXPECT_NEAR(back.accel, c.accel, 1e-6);
         EXPECT_NEAR(back.kappa, c.kappa, 1e-6);
       }
     }
   }
+}
+
+TEST(Frenet, FastAtanIsWithinTwoMicroradians) {
+  double worst = 0.0;
+  for (double x = -200.0; x <= 200.0; x += 0.00731) worst = std::max(worst, std::abs(fast_atan(x) - std::atan(x)));
+  EXPECT_LT(worst, 2e-6);
+  EXPECT_EQ(fast_atan(0.0), 0.0);
+  EXPECT_NEAR(fast_atan(1e12), std::numbers::pi / 2, 1e-9);
 }
 
 TEST(Frenet, SingularStatesAreRefused) {
