@@ -82,6 +82,7 @@ void LaneMap::build_surface() {
   const Vec2 extent = bounds_.max - bounds_.min;
   // Keep the raster within ~16 M cells, however large the map.
   surface_resolution_ = std::max(0.2, std::sqrt(extent.x() * extent.y() / 16e6));
+  surface_inverse_resolution_ = 1.0 / surface_resolution_;
   surface_origin_ = bounds_.min - Vec2(1.0, 1.0);
   surface_w_ = static_cast<std::size_t>(std::ceil((extent.x() + 2.0) / surface_resolution_));
   surface_h_ = static_cast<std::size_t>(std::ceil((extent.y() + 2.0) / surface_resolution_));

@@ -81,8 +81,8 @@ class LaneMap {
   // then right boundary reversed). Cells are `surface_resolution()` metres; a cell counts
   // as road when its centre is. Outside the map bounds: not road.
   bool on_road_surface(const Vec2& p) const {
-    const double fx = (p.x() - surface_origin_.x()) / surface_resolution_;
-    const double fy = (p.y() - surface_origin_.y()) / surface_resolution_;
+    const double fx = (p.x() - surface_origin_.x()) * surface_inverse_resolution_;
+    const double fy = (p.y() - surface_origin_.y()) * surface_inverse_resolution_;
     if (!(fx >= 0.0 && fy >= 0.0 && fx < static_cast<double>(surface_w_) && fy < static_cast<double>(surface_h_)))
       return false;
     return surface_[static_cast<std::size_t>(fy) * surface_w_ + static_cast<std::size_t>(fx)] != 0;
@@ -113,6 +113,7 @@ class LaneMap {
   std::size_t surface_w_ = 0, surface_h_ = 0;
   Vec2 surface_origin_ = Vec2::Zero();
   double surface_resolution_ = 0.2;
+  double surface_inverse_resolution_ = 5.0;
 };
 
 }  // namespace prime
