@@ -1,4 +1,5 @@
 #include "estimation/state_estimate.h"
+#include "params/param_binding.h"
 
 #include <Eigen/Dense>
 
@@ -7,22 +8,19 @@
 
 namespace prime {
 
-std::vector<ParamSpec> KalmanSettings::param_specs() {
-  const KalmanSettings d;
+namespace {
+std::vector<ParamBinding<KalmanSettings>> kalman_bindings() {
+  using S = KalmanSettings;
   return {
-      {"estimation.accel_noise", d.accel_noise, 0.1, 20.0, 0.1, "m/s^2", "Kalman process noise: std of the unmodelled acceleration"},
-      {"estimation.position_noise", d.position_noise, 0.01, 5.0, 0.01, "m", "Kalman measurement noise: std of an observed position"},
-      {"estimation.heading_min_speed", d.heading_min_speed, 0.0, 5.0, 0.1, "m/s", "Below this speed the heading comes from the source or the displacement, not the velocity"},
+      {"estimation.accel_noise", &S::accel_noise, 0.1, 20.0, 0.1, "m/s^2", "Kalman process noise: std of the unmodelled acceleration"},
+      {"estimation.position_noise", &S::position_noise, 0.01, 5.0, 0.01, "m", "Kalman measurement noise: std of an observed position"},
+      {"estimation.heading_min_speed", &S::heading_min_speed, 0.0, 5.0, 0.1, "m/s", "Below this speed the heading comes from the source or the displacement, not the velocity"},
   };
 }
+}  // namespace
 
-KalmanSettings KalmanSettings::from(const ParamSet& params) {
-  KalmanSettings s;
-  s.accel_noise = params.get("estimation.accel_noise");
-  s.position_noise = params.get("estimation.position_noise");
-  s.heading_min_speed = params.get("estimation.heading_min_speed");
-  return s;
-}
+std::vector<ParamSpec> KalmanSettings::param_specs() { return specs_of(kalman_bindings()); }
+KalmanSettings KalmanSettings::from(const ParamSet& params) { return settings_from(params, kalman_bindings()); }
 
 TargetState estimate_state(const Track& track, std::size_t first, std::size_t t0, double dt,
                            const KalmanSettings& settings) {

@@ -1,4 +1,5 @@
 #include "generator/candidates.h"
+#include "params/param_binding.h"
 
 #include "generator/polynomial.h"
 
@@ -8,51 +9,36 @@
 
 namespace prime {
 
-std::vector<ParamSpec> SamplingSettings::param_specs() {
-  const SamplingSettings d;
+namespace {
+std::vector<ParamBinding<SamplingSettings>> sampling_bindings() {
+  using S = SamplingSettings;
   return {
-      {"sampling.speed_count", static_cast<double>(d.speed_count), 1.0, 101.0, 1.0, "count", "End speeds v_i of the quartic longitudinal profiles"},
-      {"sampling.speed_span", d.speed_span, 0.0, 15.0, 0.5, "m/s^2", "End speeds span v0 -+ speed_span * T_F"},
-      {"sampling.speed_cap", d.speed_cap, 1.0, 60.0, 0.5, "m/s", "Largest end speed sampled"},
-      {"sampling.offset_count", static_cast<double>(d.offset_count), 1.0, 41.0, 1.0, "count", "End offsets d_j of the quintic lateral profiles"},
-      {"sampling.lane_width", d.lane_width, 0.0, 12.0, 0.1, "m", "d_lane: end offsets span [-d_lane/2, d_lane/2]"},
-      {"sampling.dt", d.dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
+      {"sampling.speed_count", &S::speed_count, 1.0, 101.0, 1.0, "count", "End speeds v_i of the quartic longitudinal profiles"},
+      {"sampling.speed_span", &S::speed_span, 0.0, 15.0, 0.5, "m/s^2", "End speeds span v0 -+ speed_span * T_F"},
+      {"sampling.speed_cap", &S::speed_cap, 1.0, 60.0, 0.5, "m/s", "Largest end speed sampled"},
+      {"sampling.offset_count", &S::offset_count, 1.0, 41.0, 1.0, "count", "End offsets d_j of the quintic lateral profiles"},
+      {"sampling.lane_width", &S::lane_width, 0.0, 12.0, 0.1, "m", "d_lane: end offsets span [-d_lane/2, d_lane/2]"},
+      {"sampling.dt", &S::dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
   };
 }
 
-SamplingSettings SamplingSettings::from(const ParamSet& params) {
-  SamplingSettings s;
-  s.speed_count = static_cast<std::size_t>(params.get("sampling.speed_count"));
-  s.speed_span = params.get("sampling.speed_span");
-  s.speed_cap = params.get("sampling.speed_cap");
-  s.offset_count = static_cast<std::size_t>(params.get("sampling.offset_count"));
-  s.lane_width = params.get("sampling.lane_width");
-  s.dt = params.get("sampling.dt");
-  return s;
-}
-
-std::vector<ParamSpec> ConstraintSettings::param_specs() {
-  const ConstraintSettings d;
+std::vector<ParamBinding<ConstraintSettings>> constraint_bindings() {
+  using S = ConstraintSettings;
   return {
-      {"constraints.environment", 1.0, 0.0, 1.0, 1.0, "bool", "Reject candidates that leave the road surface or hit a static obstacle"},
-      {"constraints.parked_as_obstacles", 0.0, 0.0, 1.0, 1.0, "bool", "Vehicles that did not move over the history count as static obstacles"},
-      {"constraints.obstacle_margin", d.obstacle_radius, 0.0, 5.0, 0.1, "m", "Clearance added around each static obstacle's footprint"},
-      {"constraints.max_speed", d.max_speed, 1.0, 80.0, 0.5, "m/s", "Kinematic limit on speed"},
-      {"constraints.max_accel", d.max_accel, 0.5, 20.0, 0.5, "m/s^2", "Kinematic limit on |acceleration| along the path"},
-      {"constraints.max_curvature", d.max_curvature, 0.01, 2.0, 0.01, "1/m", "Kinematic limit on |curvature|"},
+      {"constraints.environment", &S::environment, 0, 1, 1, "bool", "Reject candidates that leave the road surface or hit a static obstacle"},
+      {"constraints.parked_as_obstacles", &S::parked_as_obstacles, 0, 1, 1, "bool", "Vehicles that did not move over the history count as static obstacles"},
+      {"constraints.obstacle_margin", &S::obstacle_margin, 0.0, 5.0, 0.1, "m", "Clearance added around each static obstacle's footprint"},
+      {"constraints.max_speed", &S::max_speed, 1.0, 80.0, 0.5, "m/s", "Kinematic limit on speed"},
+      {"constraints.max_accel", &S::max_accel, 0.5, 20.0, 0.5, "m/s^2", "Kinematic limit on |acceleration| along the path"},
+      {"constraints.max_curvature", &S::max_curvature, 0.01, 2.0, 0.01, "1/m", "Kinematic limit on |curvature|"},
   };
 }
+}  // namespace
 
-ConstraintSettings ConstraintSettings::from(const ParamSet& params) {
-  ConstraintSettings s;
-  s.environment = params.get_bool("constraints.environment");
-  s.parked_as_obstacles = params.get_bool("constraints.parked_as_obstacles");
-  s.obstacle_radius = params.get("constraints.obstacle_margin");
-  s.max_speed = params.get("constraints.max_speed");
-  s.max_accel = params.get("constraints.max_accel");
-  s.max_curvature = params.get("constraints.max_curvature");
-  return s;
-}
+std::vector<ParamSpec> SamplingSettings::param_specs() { return specs_of(sampling_bindings()); }
+SamplingSettings SamplingSettings::from(const ParamSet& params) { return settings_from(params, sampling_bindings()); }
+std::vector<ParamSpec> ConstraintSettings::param_specs() { return specs_of(constraint_bindings()); }
+ConstraintSettings ConstraintSettings::from(const ParamSet& params) { return settings_from(params, constraint_bindings()); }
 
 GeneratorSettings GeneratorSettings::from(const ParamSet& params) {
   GeneratorSettings g;
@@ -116,7 +102,7 @@ std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSa
     const double heading = t.has_heading ? t.heading[sample.t0] : 0.0;
     const AgentSize size = t.size.value_or(is_static ? AgentSize{0.5, 0.5} : AgentSize{4.5, 1.9});
     boxes.push_back({t.position[sample.t0], std::cos(heading), std::sin(heading),
-                     0.5 * size.length + c.obstacle_radius, 0.5 * size.width + c.obstacle_radius});
+                     0.5 * size.length + c.obstacle_margin, 0.5 * size.width + c.obstacle_margin});
   }
   return boxes;
 }

@@ -32,7 +32,7 @@ struct ConstraintSettings {
   // Off by default: a vehicle that stood still over the history is as often queued at a
   // light (and about to move) as parked; the AV2 forecasting focal sample is one such case.
   bool parked_as_obstacles = false;
-  double obstacle_radius = 1.0;     // clearance around an obstacle's footprint (about half a car width)
+  double obstacle_margin = 1.0;     // clearance around an obstacle's footprint (about half a car width)
   double max_speed = 33.33;
   double max_accel = 8.0;
   double max_curvature = 0.33;

@@ -1,4 +1,5 @@
 #include "generator/path_search.h"
+#include "params/param_binding.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,30 +9,23 @@
 
 namespace prime {
 
-std::vector<ParamSpec> PathSearchSettings::param_specs() {
-  const PathSearchSettings d;
+namespace {
+std::vector<ParamBinding<PathSearchSettings>> path_bindings() {
+  using S = PathSearchSettings;
   return {
-      {"paths.forward_m", d.forward_m, 10.0, 400.0, 5.0, "m", "D_F: how far ahead the lane search follows successors"},
-      {"paths.backward_m", d.backward_m, 0.0, 100.0, 5.0, "m", "D_B: how far behind it follows predecessors"},
-      {"paths.root_radius_m", d.root_radius_m, 0.5, 10.0, 0.1, "m", "Lanes whose centerline passes this close to the target start a search"},
-      {"paths.root_heading_deg", d.root_heading_deg, 5.0, 180.0, 5.0, "deg", "Largest heading difference between target and a root lane"},
-      {"paths.neighbour_roots", 1.0, 0.0, 1.0, 1.0, "bool", "Also start on same-direction neighbours of the roots, so lane changes have a path"},
-      {"paths.duplicate_m", d.duplicate_m, 0.0, 5.0, 0.1, "m", "Paths whose centerlines ahead stay this close on average count as one"},
-      {"paths.max_paths", static_cast<double>(d.max_paths), 1.0, 200.0, 1.0, "count", "Cap on reference paths per target"},
+      {"paths.forward_m", &S::forward_m, 10.0, 400.0, 5.0, "m", "D_F: how far ahead the lane search follows successors"},
+      {"paths.backward_m", &S::backward_m, 0.0, 100.0, 5.0, "m", "D_B: how far behind it follows predecessors"},
+      {"paths.root_radius_m", &S::root_radius_m, 0.5, 10.0, 0.1, "m", "Lanes whose centerline passes this close to the target start a search"},
+      {"paths.root_heading_deg", &S::root_heading_deg, 5.0, 180.0, 5.0, "deg", "Largest heading difference between target and a root lane"},
+      {"paths.neighbour_roots", &S::neighbour_roots, 0, 1, 1, "bool", "Also start on same-direction neighbours of the roots, so lane changes have a path"},
+      {"paths.duplicate_m", &S::duplicate_m, 0.0, 5.0, 0.1, "m", "Paths whose centerlines ahead stay this close on average count as one"},
+      {"paths.max_paths", &S::max_paths, 1.0, 200.0, 1.0, "count", "Cap on reference paths per target"},
   };
 }
+}  // namespace
 
-PathSearchSettings PathSearchSettings::from(const ParamSet& params) {
-  PathSearchSettings s;
-  s.forward_m = params.get("paths.forward_m");
-  s.backward_m = params.get("paths.backward_m");
-  s.root_radius_m = params.get("paths.root_radius_m");
-  s.root_heading_deg = params.get("paths.root_heading_deg");
-  s.neighbour_roots = params.get_bool("paths.neighbour_roots");
-  s.duplicate_m = params.get("paths.duplicate_m");
-  s.max_paths = static_cast<std::size_t>(params.get("paths.max_paths"));
-  return s;
-}
+std::vector<ParamSpec> PathSearchSettings::param_specs() { return specs_of(path_bindings()); }
+PathSearchSettings PathSearchSettings::from(const ParamSet& params) { return settings_from(params, path_bindings()); }
 
 namespace {
 

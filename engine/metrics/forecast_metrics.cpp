@@ -1,4 +1,5 @@
 #include "metrics/forecast_metrics.h"
+#include "params/param_binding.h"
 
 #include <Eigen/Dense>
 
@@ -8,22 +9,19 @@
 
 namespace prime {
 
-std::vector<ParamSpec> MetricSettings::param_specs() {
-  const MetricSettings d;
+namespace {
+std::vector<ParamBinding<MetricSettings>> metric_bindings() {
+  using S = MetricSettings;
   return {
-      {"metrics.miss_threshold_m", d.miss_threshold_m, 0.1, 10.0, 0.1, "m", "Miss rate: best endpoint farther than this from the truth"},
-      {"metrics.probability_floor", d.probability_floor, 0.001, 1.0, 0.001, "prob", "p-minADE/p-minFDE add min(-log p, -log floor), as argoverse-api"},
-      {"metrics.infeasible_curvature", d.infeasible_curvature, 0.01, 2.0, 0.01, "1/m", "A predicted trajectory is infeasible where its spline curvature exceeds this"},
+      {"metrics.miss_threshold_m", &S::miss_threshold_m, 0.1, 10.0, 0.1, "m", "Miss rate: best endpoint farther than this from the truth"},
+      {"metrics.probability_floor", &S::probability_floor, 0.001, 1.0, 0.001, "prob", "p-minADE/p-minFDE add min(-log p, -log floor), as argoverse-api"},
+      {"metrics.infeasible_curvature", &S::infeasible_curvature, 0.01, 2.0, 0.01, "1/m", "A predicted trajectory is infeasible where its spline curvature exceeds this"},
   };
 }
+}  // namespace
 
-MetricSettings MetricSettings::from(const ParamSet& params) {
-  MetricSettings s;
-  s.miss_threshold_m = params.get("metrics.miss_threshold_m");
-  s.probability_floor = params.get("metrics.probability_floor");
-  s.infeasible_curvature = params.get("metrics.infeasible_curvature");
-  return s;
-}
+std::vector<ParamSpec> MetricSettings::param_specs() { return specs_of(metric_bindings()); }
+MetricSettings MetricSettings::from(const ParamSet& params) { return settings_from(params, metric_bindings()); }
 
 namespace {
 double ade(const Polyline& a, const Polyline& b) {

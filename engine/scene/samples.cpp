@@ -1,4 +1,5 @@
 #include "scene/samples.h"
+#include "params/param_binding.h"
 
 #include <cmath>
 
@@ -13,28 +14,22 @@ const char* to_string(SampleOrigin o) {
   return "window";
 }
 
-std::vector<ParamSpec> SampleSettings::param_specs() {
-  const SampleSettings d;
+namespace {
+std::vector<ParamBinding<SampleSettings>> sample_bindings() {
+  using S = SampleSettings;
   return {
-      {"sample.history_s", d.history_s, 0.5, 10.0, 0.1, "s", "Observed history T_P, current step included (Argoverse 1: 2 s, Argoverse 2: 5 s)"},
-      {"sample.future_s", d.future_s, 0.5, 10.0, 0.1, "s", "Prediction horizon T_F (Argoverse 1: 3 s, Argoverse 2: 6 s)"},
-      {"sample.stride_s", d.stride_s, 0.1, 30.0, 0.1, "s", "Time between consecutive windows cut from long logs"},
-      {"sample.require_full_window", 1.0, 0.0, 1.0, 1.0, "bool", "Only targets observed at every step of history and future"},
-      {"sample.min_displacement_m", d.min_displacement_m, 0.0, 50.0, 0.5, "m", "Leave out targets that never get this far from their first position in the window"},
-      {"sample.official_targets", 1.0, 0.0, 1.0, 1.0, "bool", "In AV2 forecasting scenarios use the focal and scored agents at the official current step"},
+      {"sample.history_s", &S::history_s, 0.5, 10.0, 0.1, "s", "Observed history T_P, current step included (Argoverse 1: 2 s, Argoverse 2: 5 s)"},
+      {"sample.future_s", &S::future_s, 0.5, 10.0, 0.1, "s", "Prediction horizon T_F (Argoverse 1: 3 s, Argoverse 2: 6 s)"},
+      {"sample.stride_s", &S::stride_s, 0.1, 30.0, 0.1, "s", "Time between consecutive windows cut from long logs"},
+      {"sample.require_full_window", &S::require_full_window, 0, 1, 1, "bool", "Only targets observed at every step of history and future"},
+      {"sample.min_displacement_m", &S::min_displacement_m, 0.0, 50.0, 0.5, "m", "Leave out targets that never get this far from their first position in the window"},
+      {"sample.official_targets", &S::official_targets, 0, 1, 1, "bool", "In AV2 forecasting scenarios use the focal and scored agents at the official current step"},
   };
 }
+}  // namespace
 
-SampleSettings SampleSettings::from(const ParamSet& params) {
-  SampleSettings s;
-  s.history_s = params.get("sample.history_s");
-  s.future_s = params.get("sample.future_s");
-  s.stride_s = params.get("sample.stride_s");
-  s.require_full_window = params.get_bool("sample.require_full_window");
-  s.min_displacement_m = params.get("sample.min_displacement_m");
-  s.official_targets = params.get_bool("sample.official_targets");
-  return s;
-}
+std::vector<ParamSpec> SampleSettings::param_specs() { return specs_of(sample_bindings()); }
+SampleSettings SampleSettings::from(const ParamSet& params) { return settings_from(params, sample_bindings()); }
 
 SampleSettings SampleSettings::preset(const std::string& name) {
   SampleSettings s;

@@ -47,3 +47,46 @@ TEST(ParamCatalog, EveryDeclarationIsComplete) {
 
 }  // namespace
 }  // namespace prime
+
+#include "params/param_binding.h"
+
+namespace prime {
+namespace {
+
+struct Toy {
+  double gain = 2.5;
+  bool enabled = true;
+  std::size_t count = 7;
+};
+
+std::vector<ParamBinding<Toy>> toy_bindings() {
+  return {{"toy.gain", &Toy::gain, 0.0, 10.0, 0.5, "m", "a gain"},
+          {"toy.enabled", &Toy::enabled, 0, 1, 1, "bool", "a switch"},
+          {"toy.count", &Toy::count, 1.0, 50.0, 1.0, "count", "a count"}};
+}
+
+TEST(ParamBinding, DefaultsComeFromTheStructAndValuesFlowBack) {
+  const auto specs = specs_of(toy_bindings());
+  ASSERT_EQ(specs.size(), 3u);
+  EXPECT_EQ(specs[0].default_value, 2.5);
+  EXPECT_EQ(specs[1].default_value, 1.0);
+  EXPECT_EQ(specs[1].unit, "bool");
+  EXPECT_EQ(specs[2].default_value, 7.0);
+  ParamSet params(specs);
+  params.set("toy.gain", 4.0);
+  params.set("toy.enabled", 0.0);
+  params.set("toy.count", 12.0);
+  const Toy t = settings_from(params, toy_bindings());
+  EXPECT_EQ(t.gain, 4.0);
+  EXPECT_FALSE(t.enabled);
+  EXPECT_EQ(t.count, 12u);
+}
+
+TEST(ParamCatalog, DefaultParamsRebuildDefaultSettings) {
+  // Every engine settings struct filled from untouched params equals its own defaults.
+  const ParamSet params = default_params();
+  for (const auto& spec : params.specs()) EXPECT_EQ(params.get(spec.name), spec.default_value) << spec.name;
+}
+
+}  // namespace
+}  // namespace prime
