@@ -22,10 +22,13 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNAPPY REQUIRED IMPORTED_TARGET snappy)
 pkg_check_modules(ZSTD IMPORTED_TARGET libzstd)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(engine)
+add_subdirectory(renderer)
 add_subdirectory(cli)
 
 option(PRIME_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)

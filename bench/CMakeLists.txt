@@ -7,3 +7,6 @@ target_compile_definitions(map_index_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_S
 add_executable(generator_bench generator_bench.cpp)
 target_link_libraries(generator_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(generator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE prime_figures benchmark::benchmark)

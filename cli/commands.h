@@ -10,5 +10,6 @@ std::vector<CommandSpec> data_commands();   // data ls, data show
 std::vector<CommandSpec> params_commands(); // params
 std::vector<CommandSpec> generate_commands(); // generate
 std::vector<CommandSpec> synth_commands();    // synth
+std::vector<CommandSpec> render_commands();   // render
 
 }  // namespace prime::cli

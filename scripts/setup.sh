@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev
   libsnappy-dev libzstd-dev
   libopenblas0-openmp
+  libosmesa6-dev libpng-dev
   libgtest-dev libbenchmark-dev
 )
 

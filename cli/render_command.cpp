@@ -1,0 +1,233 @@
+// prime render: one sample as a paper-style figure (PNG or SVG), or several samples as a
+// captioned grid. Runs the generator when a candidate layer is asked for.
+#include "commands.h"
+#include "generator/candidates.h"
+#include "param_args.h"
+#include "renderer/figure_builder.h"
+#include "renderer/png_renderer.h"
+#include "renderer/svg.h"
+#include "scene_args.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+namespace prime::cli {
+
+namespace {
+
+enum class OutputFormat { Png, Svg };
+
+OutputFormat output_format(const std::string& path) {
+  const auto ends_with = [&](const std::string& suffix) {
+    return path.size() >= suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (ends_with(".png") || ends_with(".PNG")) return OutputFormat::Png;
+  if (ends_with(".svg") || ends_with(".SVG")) return OutputFormat::Svg;
+  throw UsageError("--out must end in .png or .svg, got '" + path + "'");
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> out;
+  for (std::size_t p = 0; p <= text.size();) {
+    std::size_t q = text.find(separator, p);
+    if (q == std::string::npos) q = text.size();
+    if (q > p) out.push_back(text.substr(p, q - p));
+    p = q + 1;
+  }
+  return out;
+}
+
+double parse_double(const std::string& text, const std::string& option) {
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v))
+    throw UsageError(option + " expects a number, got '" + text + "'");
+  return v;
+}
+
+int parse_int(const std::string& text, const std::string& option) {
+  int v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size())
+    throw UsageError(option + " expects a whole number, got '" + text + "'");
+  return v;
+}
+
+// "WxH" with both sides in [1, limit].
+std::pair<int, int> parse_extent(const std::string& text, const std::string& option, int limit) {
+  const auto x = text.find('x');
+  if (x == std::string::npos) throw UsageError(option + " expects WxH, e.g. 1024x768, got '" + text + "'");
+  const int w = parse_int(text.substr(0, x), option), h = parse_int(text.substr(x + 1), option);
+  if (w < 1 || h < 1 || w > limit || h > limit)
+    throw UsageError(option + " " + text + ": each side must lie in 1.." + std::to_string(limit));
+  return {w, h};
+}
+
+figures::FigureOptions figure_options(const ParsedArgs& args, std::pair<int, int> size) {
+  figures::FigureOptions options;
+  options.width_px = size.first;
+  options.height_px = size.second;
+  options.layers = figures::default_layers();
+  if (const auto layers = args.get("layers")) {
+    try {
+      options.layers = figures::parse_layer_list(*layers);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--layers: ") + e.what());
+    }
+  }
+  if (const auto view = args.get("view"); view && *view != "auto") {
+    const auto parts = split(*view, ',');
+    if (parts.size() != 3) throw UsageError("--view expects auto or cx,cy,w (metres), got '" + *view + "'");
+    figures::ExplicitView v;
+    v.centre = Vec2(parse_double(parts[0], "--view"), parse_double(parts[1], "--view"));
+    v.width_m = parse_double(parts[2], "--view");
+    if (!(v.width_m > 0.0)) throw UsageError("--view: the width must be positive");
+    options.view = v;
+  }
+  if (const auto mpp = args.get("mpp")) {
+    options.metres_per_pixel = parse_double(*mpp, "--mpp");
+    if (!(*options.metres_per_pixel > 0.0)) throw UsageError("--mpp must be positive");
+  }
+  options.legend = !args.has("no-legend");
+  return options;
+}
+
+bool needs_candidates(const std::vector<std::string>& layers) {
+  for (const auto& l : layers)
+    if (l == "paths" || l == "candidates" || l == "rejected") return true;
+  return false;
+}
+
+// Where the learned evaluator's K selected trajectories will come from. Until it exists,
+// asking for them is a usage error, so scripts fail loudly instead of drawing less.
+std::vector<figures::SelectedTrajectory> selected_trajectories(const ParsedArgs& args,
+                                                               const std::vector<std::string>& layers) {
+  const bool wants_selected = std::find(layers.begin(), layers.end(), "selected") != layers.end();
+  if (args.has("model") || wants_selected)
+    throw UsageError(std::string(args.has("model") ? "--model" : "--layers selected") +
+                     ": the learned evaluator is not available yet, so there are no selected trajectories to draw; "
+                     "leave out --model and the selected layer");
+  return {};
+}
+
+struct Tile {
+  render::Figure figure;
+  std::string scene_id;
+};
+
+Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
+                const ParamSet& params, const figures::FigureOptions& base, bool single) {
+  const Scene scene = io::load_scene(find_scene(index, scene_id));
+  const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
+                                                single ? args.get("t0") : std::nullopt);
+  figures::FigureOptions options = base;
+  options.title = single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
+  const std::vector<figures::SelectedTrajectory> selected = selected_trajectories(args, options.layers);
+  if (needs_candidates(options.layers)) {
+    const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
+    if (!set.failure.empty()) std::cerr << "warning: " << scene.id << ": no candidates: " << set.failure << "\n";
+    return {figures::build_figure(scene, sample, &set, selected, options), scene.id};
+  }
+  return {figures::build_figure(scene, sample, nullptr, selected, options), scene.id};
+}
+
+void write_bytes(const std::string& path, const char* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out.write(data, static_cast<std::streamsize>(size));
+  if (!out) throw std::runtime_error("failed writing " + path);
+}
+
+int render(const ParsedArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const ParamSet params = params_from_args(args);
+  const std::string out_path = args.require("out");
+  const OutputFormat format = output_format(out_path);
+  const int level = args.get("png-level") ? parse_int(*args.get("png-level"), "--png-level") : render::kDefaultPngLevel;
+  if (level < 0 || level > 9) throw UsageError("--png-level must lie in 0..9");
+
+  const bool grid = args.has("grid");
+  std::vector<std::string> scene_ids;
+  int columns = 1, rows = 1;
+  if (grid) {
+    if (args.has("scene") || args.has("target") || args.has("t0"))
+      throw UsageError("--grid draws each scene's default sample: give --scenes a,b,c instead of --scene/--target/--t0");
+    std::tie(columns, rows) = parse_extent(args.require("grid"), "--grid", 16);
+    scene_ids = split(args.require("scenes"), ',');
+    if (scene_ids.empty()) throw UsageError("--scenes names no scene");
+    if (scene_ids.size() > static_cast<std::size_t>(columns * rows))
+      throw UsageError("--scenes names " + std::to_string(scene_ids.size()) + " scenes for a " + args.require("grid") +
+                       " grid of " + std::to_string(columns * rows) + " tiles");
+  } else {
+    if (args.has("scenes")) throw UsageError("--scenes goes with --grid; for one figure give --scene");
+    scene_ids = {args.require("scene")};
+  }
+  const auto size = parse_extent(args.get("size").value_or(grid ? "512x512" : "1024x1024"), "--size",
+                                 render::kMaxFigureSidePx);
+  if (static_cast<long>(size.first) * columns > render::kMaxFigureSidePx ||
+      static_cast<long>(size.second) * rows > render::kMaxFigureSidePx)
+    throw UsageError("--grid " + std::to_string(columns) + "x" + std::to_string(rows) + " of --size " +
+                     std::to_string(size.first) + "x" + std::to_string(size.second) + " exceeds " +
+                     std::to_string(render::kMaxFigureSidePx) + " px on a side");
+  const figures::FigureOptions options = figure_options(args, size);
+  selected_trajectories(args, options.layers);  // refuse before loading anything
+
+  const io::DatasetIndex index = index_or_fail(args.require("data"));
+  std::vector<render::Figure> figures;
+  std::size_t primitives = 0;
+  for (const auto& id : scene_ids) {
+    Tile tile = build_tile(index, id, args, params, options, !grid);
+    primitives += tile.figure.primitive_count();
+    figures.push_back(std::move(tile.figure));
+  }
+
+  int width = size.first, height = size.second;
+  if (format == OutputFormat::Svg) {
+    const std::string svg = grid ? render::render_svg_grid(figures, columns) : render::render_svg(figures[0]);
+    write_bytes(out_path, svg.data(), svg.size());
+  } else {
+    render::PngRenderer renderer;
+    const render::RgbaImage image = grid ? renderer.render_grid_rgba(figures, columns) : renderer.render_rgba(figures[0]);
+    const std::vector<std::uint8_t> png = render::encode_png(image, level);
+    write_bytes(out_path, reinterpret_cast<const char*>(png.data()), png.size());
+  }
+  if (grid) {
+    width *= columns;
+    height *= static_cast<int>((scene_ids.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s (%dx%d, %zu figure%s, %zu primitives, %.0f ms)\n", out_path.c_str(), width, height,
+              figures.size(), figures.size() == 1 ? "" : "s", primitives, ms);
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> render_commands() {
+  return {{"render",
+           "draw one sample (or a grid of scenes) as a paper-style figure: PNG or SVG",
+           with_params({{"data", "DIR", "dataset folder"},
+                        {"scene", "ID", "scene to draw"},
+                        {"target", "ID", "target track (default: the scene's first sample)"},
+                        {"t0", "STEP", "current step index (default: the sample's)"},
+                        {"layers", "LIST",
+                         "comma-separated: drivable,map,agents,paths,rejected,candidates,history,gt "
+                         "(default: all of them)"},
+                        {"out", "FILE", "output file; .png or .svg chooses the format"},
+                        {"size", "WxH", "image size in pixels (default 1024x1024; per tile with --grid: 512x512)"},
+                        {"view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres"},
+                        {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
+                        {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
+                        {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
+                        {"png-level", "0-9", "PNG compression level (default 1: fast)"},
+                        {"no-legend", "", "leave out the legend"},
+                        {"model", "FILE", "learned evaluator for the selected layer (not available yet)"}}),
+           render}};
+}
+
+}  // namespace prime::cli
