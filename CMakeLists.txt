@@ -23,12 +23,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNAPPY REQUIRED IMPORTED_TARGET snappy)
 pkg_check_modules(ZSTD IMPORTED_TARGET libzstd)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(PNG REQUIRED)
+find_package(Torch 1.13 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(engine)
 add_subdirectory(renderer)
+add_subdirectory(web)
 add_subdirectory(cli)
 
 option(PRIME_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)

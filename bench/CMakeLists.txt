@@ -8,5 +8,13 @@ add_executable(generator_bench generator_bench.cpp)
 target_link_libraries(generator_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(generator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_executable(evaluator_bench evaluator_bench.cpp)
+target_link_libraries(evaluator_bench PRIVATE prime_evaluator prime_io torch benchmark::benchmark)
+target_compile_definitions(evaluator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE prime_figures benchmark::benchmark)
+
+add_executable(web_bench web_bench.cpp)
+target_link_libraries(web_bench PRIVATE prime_web PkgConfig::HTTPLIB nlohmann_json::nlohmann_json benchmark::benchmark)
+target_compile_definitions(web_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -11,5 +11,9 @@ std::vector<CommandSpec> params_commands(); // params
 std::vector<CommandSpec> generate_commands(); // generate
 std::vector<CommandSpec> synth_commands();    // synth
 std::vector<CommandSpec> render_commands();   // render
+std::vector<CommandSpec> train_commands();    // train
+std::vector<CommandSpec> predict_commands();  // predict
+std::vector<CommandSpec> serve_commands();    // serve
+std::vector<CommandSpec> eval_commands();     // eval
 
 }  // namespace prime::cli

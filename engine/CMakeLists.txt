@@ -8,7 +8,12 @@ file(GLOB_RECURSE PRIME_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/estimation/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/generator/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/baselines/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/evaluator/*.cpp)
+# The evaluator's torch parts (files named *torch*) form prime_evaluator below, so the
+# engine itself builds and links without libtorch.
+list(FILTER PRIME_ENGINE_SOURCES EXCLUDE REGEX "/evaluator/[^/]*torch[^/]*\\.cpp$")
 add_library(prime_engine STATIC ${PRIME_ENGINE_SOURCES})
 target_include_directories(prime_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(prime_engine PUBLIC Eigen3::Eigen)
@@ -20,3 +25,8 @@ if(ZSTD_FOUND)
   target_link_libraries(prime_io PRIVATE PkgConfig::ZSTD)
   target_compile_definitions(prime_io PRIVATE PRIME_HAVE_ZSTD=1)
 endif()
+
+# prime_evaluator: PRIME's learned evaluator E (network, training, model files) on libtorch.
+file(GLOB PRIME_EVALUATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/evaluator/*torch*.cpp)
+add_library(prime_evaluator STATIC ${PRIME_EVALUATOR_SOURCES})
+target_link_libraries(prime_evaluator PUBLIC prime_engine PRIVATE torch nlohmann_json::nlohmann_json)

@@ -1,22 +1,33 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the build needs (only those missing, apt only when needed),
 # then configures and builds into build/. Used by scripts/start.sh, scripts/test.sh and CI.
+#   scripts/setup.sh [--with-browser]   (the browser test also needs Chromium and the npm
+#                                        packages of tests/browser)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# One list, kept in step with the find_package calls in CMakeLists.txt (see README).
+with_browser=0
+[ "${1:-}" = "--with-browser" ] && with_browser=1
+
+# One list, kept in step with the find_package / pkg_check_modules calls in CMakeLists.txt.
 packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev nlohmann-json3-dev
   libsnappy-dev libzstd-dev
-  libopenblas0-openmp
+  libtorch-dev libopenblas0-openmp
   libosmesa6-dev libpng-dev
+  libcpp-httplib-dev
   libgtest-dev libbenchmark-dev
 )
+[ $with_browser -eq 1 ] && packages+=(chromium nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    # node and npm may come from elsewhere than Debian (this machine kind ships node 20).
+    if { [ "$p" = nodejs ] && command -v node >/dev/null; } || { [ "$p" = npm ] && command -v npm >/dev/null; }; then
+      continue
+    fi
     missing+=("$p")
   fi
 done
@@ -28,6 +39,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 else
   echo "setup: all Debian packages present" >&2
+fi
+
+if [ $with_browser -eq 1 ]; then
+  # playwright-core drives Debian's Chromium; it downloads no browser of its own.
+  lock=tests/browser/package-lock.json
+  stamp=tests/browser/node_modules/.installed-lock
+  if [ ! -f "$stamp" ] || ! cmp -s "$lock" "$stamp"; then
+    echo "setup: npm ci in tests/browser" >&2
+    (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error) >&2
+    cp "$lock" "$stamp"
+  fi
 fi
 
 build_type="${PRIME_BUILD_TYPE:-Release}"

@@ -19,9 +19,20 @@ endfunction()
 prime_test_folder(engine_tests engine prime_engine)
 prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(integration_tests integration prime_io)
-prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG)
+# The one test program that links libtorch (each costs a second to start and a long link).
+prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io)
 prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
+prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG)
+# Links libtorch through prime_web's evaluator; the tests run without a model file.
+prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)
   add_dependencies(cli_tests prime)
   target_compile_definitions(cli_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
 endif()
+
+# The page in a real browser: headless Debian Chromium driven by playwright-core from
+# tests/browser (npm ci there); skipped, not failed, where node or Chromium is missing.
+add_test(NAME browser.workbench_page
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-artifacts/browser)
+set_tests_properties(browser.workbench_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,6 +1,7 @@
 #include "params/catalog.h"
 
 #include "estimation/state_estimate.h"
+#include "evaluator/settings.h"
 #include "generator/candidates.h"
 #include "generator/path_search.h"
 #include "metrics/forecast_metrics.h"
@@ -19,6 +20,7 @@ std::vector<ParamSpec> all_param_specs() {
   add(SamplingSettings::param_specs());
   add(ConstraintSettings::param_specs());
   add(MetricSettings::param_specs());
+  add(EvaluatorSettings::param_specs());
   return all;
 }
 

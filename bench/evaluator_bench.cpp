@@ -1,0 +1,118 @@
+// Speed of the learned evaluator: inference per scene (about 500 candidates) on 1 and 2
+// threads, training samples per second, and the achieved fraction of this machine's sgemm
+// rate (torch::mm measured in the same program), from the network's counted FLOPs.
+#include "evaluator/evaluator.h"
+#include "evaluator/torch_network.h"
+#include "evaluator/trainer.h"
+#include "evaluator/training_example.h"
+#include "generator/candidates.h"
+#include "io/dataset.h"
+#include "params/catalog.h"
+
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <malloc.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+namespace {
+
+using namespace prime;
+
+struct BenchData {
+  std::vector<TrainingExample> examples;
+  std::size_t scene_example = 0;  // the one whose candidate count is nearest 500
+};
+
+const BenchData& bench_data() {
+  static const BenchData data = [] {
+    BenchData d;
+    const ParamSet params = default_params();
+    const io::DatasetIndex index = io::index_dataset(std::string(PRIME_SOURCE_DIR) + "/samples/scenes");
+    for (const auto& entry : index.scenes) {
+      const Scene scene = io::load_scene(entry);
+      for (const auto& sample : select_samples(scene, SampleSettings::from(params)).samples) {
+        const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
+        if (auto ex = make_training_example(scene, sample, set, ModelSettings{})) d.examples.push_back(std::move(*ex));
+      }
+    }
+    for (std::size_t i = 0; i < d.examples.size(); ++i) {
+      const auto gap = [](std::size_t n) { return std::abs(static_cast<long>(n) - 500); };
+      if (gap(d.examples[i].features.num_candidates) < gap(d.examples[d.scene_example].features.num_candidates))
+        d.scene_example = i;
+    }
+    return d;
+  }();
+  return data;
+}
+
+// sgemm rate of torch::mm on 1024 x 1024 matrices at the current thread count, FLOP/s.
+double sgemm_rate() {
+  const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
+  torch::mm(a, b);
+  const int reps = 20;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < reps; ++i) torch::mm(a, b);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return 2.0 * 1024.0 * 1024.0 * 1024.0 * reps / s;
+}
+
+void BM_Sgemm(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
+  for (auto _ : state) benchmark::DoNotOptimize(torch::mm(a, b));
+  state.counters["GFLOPS"] = benchmark::Counter(2.0 * 1024 * 1024 * 1024 * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Sgemm)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EvaluatorInference(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  const BenchData& d = bench_data();
+  const SampleFeatures& f = d.examples[d.scene_example].features;
+  const Evaluator model(ModelSettings{}, 1);
+  model.score(f);
+  for (auto _ : state) benchmark::DoNotOptimize(model.score(f));
+  const double flops = net::forward_flops(model.settings(), f.num_paths, f.num_agents, f.num_candidates, f.history_steps,
+                                          f.future_steps);
+  state.counters["candidates"] = static_cast<double>(f.num_candidates);
+  state.counters["paths"] = static_cast<double>(f.num_paths);
+  state.counters["agents"] = static_cast<double>(f.num_agents);
+  state.counters["GFLOP_per_scene"] = flops * 1e-9;
+  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  const double rate = sgemm_rate();
+  state.counters["sgemm_GFLOPS"] = rate * 1e-9;
+  // Filled in after the timing loop: achieved FLOP/s over the sgemm rate.
+  state.counters["fraction_of_sgemm"] = benchmark::Counter(flops / rate, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EvaluatorInference)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One epoch over 64 samples with the default training settings (batch 64 by gradient
+// accumulation over micro-batches of 8, at most 128 candidates per sample, augmentation on).
+void BM_EvaluatorTraining(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  const BenchData& d = bench_data();
+  std::vector<TrainingExample> batch;
+  for (std::size_t i = 0; batch.size() < 64; ++i) batch.push_back(d.examples[i % d.examples.size()]);
+  Evaluator model(ModelSettings{}, 1);
+  Trainer trainer(model, TrainSettings{});
+  std::size_t epoch = 0;
+  for (auto _ : state) trainer.train_epoch(batch, epoch++);
+  state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EvaluatorTraining)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

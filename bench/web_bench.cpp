@@ -1,0 +1,131 @@
+// The web API on a warm in-process server over loopback: POST /api/predict (computed, and
+// answered from the result cache) and GET /api/scenes, as p50/p95 over a bounded loop.
+// Targets (issue 8): predict p50 <= 40 ms for a typical sample, scenes <= 5 ms.
+#include "web/server.h"
+
+#include <benchmark/benchmark.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+
+struct WarmServer {
+  std::unique_ptr<prime::web::Server> server;
+  std::thread thread;
+  int port = 0;
+  std::string scene;
+
+  WarmServer() {
+    prime::web::ServerOptions options;
+    options.port = 0;
+    options.log_requests = false;
+    options.workbench.data_root = std::string(PRIME_SOURCE_DIR) + "/samples";
+    options.workbench.result_cache = 4096;
+    server = std::make_unique<prime::web::Server>(options);
+    port = server->bind();
+    thread = std::thread([this] { server->run(); });
+    httplib::Client client("127.0.0.1", port);
+    scene = json::parse(client.Get("/api/scenes?limit=1")->body)["scenes"][0]["id"];
+    client.Get("/api/scenes?limit=100");  // every summary computed once: the warm state
+  }
+  ~WarmServer() {
+    server->stop();
+    thread.join();
+  }
+};
+
+WarmServer& warm_server() {
+  static WarmServer instance;
+  return instance;
+}
+
+void report_percentiles(benchmark::State& state, std::vector<double>& ms) {
+  if (ms.empty()) return;
+  std::sort(ms.begin(), ms.end());
+  state.counters["p50_ms"] = ms[ms.size() / 2];
+  state.counters["p95_ms"] = ms[std::min(ms.size() - 1, ms.size() * 95 / 100)];
+}
+
+template <typename Fn>
+double timed_ms(Fn&& fn) {
+  const auto start = std::chrono::steady_clock::now();
+  fn();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Each iteration moves the speed limit by a micro-step: a new cache key, the same work.
+void BM_PredictComputed(benchmark::State& state) {
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  client.set_tcp_nodelay(true);
+  std::vector<double> ms;
+  std::size_t i = 0, bytes = 0, feasible = 0;
+  for (auto _ : state) {
+    const json body{{"scene", warm.scene}, {"params", {{"constraints.max_speed", 33.0 - 1e-6 * static_cast<double>(++i)}}}};
+    ms.push_back(timed_ms([&] {
+      const auto res = client.Post("/api/predict", body.dump(), "application/json");
+      if (!res || res->status != 200) state.SkipWithError("predict failed");
+      else bytes = res->body.size();
+    }));
+    if (i == 1) feasible = json::parse(client.Post("/api/predict", body.dump(), "application/json")->body)["counts"]["feasible"];
+  }
+  report_percentiles(state, ms);
+  state.counters["response_kB"] = static_cast<double>(bytes) / 1e3;
+  state.counters["feasible"] = static_cast<double>(feasible);
+}
+BENCHMARK(BM_PredictComputed)->Iterations(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PredictComputedNoStates(benchmark::State& state) {
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  client.set_tcp_nodelay(true);
+  std::vector<double> ms;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const json body{{"scene", warm.scene}, {"states", "none"},
+                    {"params", {{"constraints.max_speed", 32.0 - 1e-6 * static_cast<double>(++i)}}}};
+    ms.push_back(timed_ms([&] {
+      const auto res = client.Post("/api/predict", body.dump(), "application/json");
+      if (!res || res->status != 200) state.SkipWithError("predict failed");
+    }));
+  }
+  report_percentiles(state, ms);
+}
+BENCHMARK(BM_PredictComputedNoStates)->Iterations(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_PredictCached(benchmark::State& state) {
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  client.set_tcp_nodelay(true);
+  const std::string body = json{{"scene", warm.scene}}.dump();
+  client.Post("/api/predict", body, "application/json");
+  std::vector<double> ms;
+  for (auto _ : state) ms.push_back(timed_ms([&] { client.Post("/api/predict", body, "application/json"); }));
+  report_percentiles(state, ms);
+}
+BENCHMARK(BM_PredictCached)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Scenes(benchmark::State& state) {
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  client.set_tcp_nodelay(true);
+  std::vector<double> ms;
+  for (auto _ : state) ms.push_back(timed_ms([&] {
+    const auto res = client.Get("/api/scenes?offset=0&limit=20");
+    if (!res || res->status != 200) state.SkipWithError("scenes failed");
+  }));
+  report_percentiles(state, ms);
+}
+BENCHMARK(BM_Scenes)->Iterations(500)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,62 @@
+// Only this file of the command line touches torch directly (thread count).
+#include "model_args.h"
+
+#include <torch/torch.h>
+
+#include <malloc.h>
+
+#include <filesystem>
+
+namespace prime::cli {
+
+void start_torch_program(const ParsedArgs& args) {
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // One thread unless asked: OpenMP's spinning barriers make two threads 15-30 times
+  // slower than one when another process holds a core (measured on the 2-core machine).
+  int threads = 1;
+  if (const auto t = args.get("threads")) {
+    try {
+      threads = std::stoi(*t);
+    } catch (const std::exception&) {
+      throw UsageError("--threads expects a count, got '" + *t + "'");
+    }
+    if (threads < 1) throw UsageError("--threads expects at least 1");
+  }
+  torch::set_num_threads(threads);
+}
+
+std::string resolve_model_path(const std::optional<std::string>& model) {
+  if (model) return *model;
+  const std::filesystem::path relative = std::filesystem::path("samples") / "model" / "prime.pt";
+  if (std::filesystem::exists(relative)) return relative.string();
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = exe.parent_path().parent_path().parent_path() / relative;
+    if (std::filesystem::exists(beside)) return beside.string();
+  }
+  return relative.string();  // missing: load reports it with this path
+}
+
+Evaluator load_model_for(const std::string& path, const ParamSet& params) {
+  const ModelSettings requested = ModelSettings::from(params);
+  bool any_set = false;
+  for (const auto& [name, value] : requested.values()) any_set = any_set || !params.is_default(name);
+  if (!any_set) return Evaluator::load(path);
+  // Only the tunables the user set are compared; the rest are the file's.
+  Evaluator model = Evaluator::load(path);
+  ModelSettings expected = model.settings();
+  ParamSet merged(ModelSettings::param_specs());
+  for (const auto& [name, value] : expected.values()) merged.set(name, params.is_default(name) ? value : params.get(name));
+  expected = ModelSettings::from(merged);
+  const auto diff = architecture_differences(model.settings(), expected);
+  if (!diff.empty()) {
+    std::string why;
+    for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
+    throw ModelFileError("model file " + path + " has another architecture: " + why);
+  }
+  return model;
+}
+
+}  // namespace prime::cli

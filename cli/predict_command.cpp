@@ -1,0 +1,93 @@
+// prime predict: PRIME's whole pipeline on one sample — generator G, then the learned
+// evaluator E (scores, greedy NMS, K trajectories) — printed as JSON.
+#include "commands.h"
+#include "evaluator/evaluator.h"
+#include "evaluator/settings.h"
+#include "generator/candidates.h"
+#include "io/candidate_json.h"
+#include "model_args.h"
+#include "param_args.h"
+#include "scene_args.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+namespace prime::cli {
+
+namespace {
+
+using nlohmann::json;
+
+double rounded(double v, double unit) { return std::round(v / unit) * unit; }
+
+json prediction_json(const Prediction& p, const Evaluator& model, const std::string& model_path, double score_ms) {
+  json trajectories = json::array();
+  for (const auto& t : p.trajectories) {
+    json j = io::candidate_json(t.candidate, true);
+    j["candidate_index"] = t.candidate_index;
+    j["score"] = t.score;
+    j["probability"] = t.probability;
+    trajectories.push_back(std::move(j));
+  }
+  json scores = json::array();
+  for (double s : p.scores) scores.push_back(rounded(s, 1e-7));
+  return {{"scene_id", p.scene_id},
+          {"target_id", p.target_id},
+          {"t0", p.t0},
+          {"k", p.trajectories.size()},
+          {"nms_threshold_m", p.nms_threshold_m},
+          {"model", {{"path", model_path}, {"parameters", model.parameter_count()}}},
+          {"evaluator_ms", score_ms},
+          {"trajectories", trajectories},
+          {"scores", scores}};
+}
+
+int predict(const ParsedArgs& args) {
+  start_torch_program(args);
+  ParamSet params = params_from_args(args);
+  if (const auto k = args.get("k")) {
+    try {
+      params.set("predict.k", std::stod(*k));
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--k expects a count, got '" + *k + "'");
+    } catch (const ParamError& e) {
+      throw UsageError(e.what());
+    }
+  }
+  const std::string model_path = resolve_model_path(args.get("model"));
+  const Evaluator model = load_model_for(model_path, params);
+
+  const io::DatasetIndex index = index_or_fail(args.require("data"));
+  const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
+  const PredictionSample sample =
+      choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+  const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
+  if (set.feasible.empty())
+    throw std::runtime_error("no feasible candidate for target " + sample.target_id + ": " +
+                             (set.failure.empty() ? std::string("every path unreachable") : set.failure));
+  const auto start = std::chrono::steady_clock::now();
+  const Prediction prediction = model.predict(scene, sample, set, PredictSettings::from(params));
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::cout << prediction_json(prediction, model, model_path, ms).dump() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> predict_commands() {
+  return {{"predict",
+           "predict K trajectories with probabilities for one sample (generator + learned evaluator) as JSON",
+           with_params({{"data", "DIR", "dataset folder"},
+                        {"scene", "ID", "scene id"},
+                        {"target", "ID", "target track (default: the scene's first sample)"},
+                        {"t0", "STEP", "current step index (default: the sample's)"},
+                        {"model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"},
+                        {"k", "N", "trajectories returned (predict.k, default 6)"},
+                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"}}),
+           predict}};
+}
+
+}  // namespace prime::cli

@@ -1,0 +1,114 @@
+// prime serve: the web workbench (JSON API and the interactive page) on one dataset,
+// with the learned evaluator when a model file is there.
+#include "commands.h"
+#include "model_args.h"
+#include "param_args.h"
+#include "web/server.h"
+
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+namespace prime::cli {
+
+namespace {
+
+// The one piece of process-wide state: set by SIGINT/SIGTERM, polled by serve().
+std::atomic<bool> stop_requested{false};
+
+extern "C" void request_stop(int) { stop_requested.store(true); }
+
+std::size_t parse_count(const ParsedArgs& args, const std::string& name, std::size_t fallback, std::size_t min,
+                        std::size_t max) {
+  const auto text = args.get(name);
+  if (!text) return fallback;
+  std::size_t value = 0;
+  const auto [ptr, ec] = std::from_chars(text->data(), text->data() + text->size(), value);
+  if (ec != std::errc() || ptr != text->data() + text->size() || value < min || value > max)
+    throw UsageError("--" + name + " expects a whole number in " + std::to_string(min) + ".." + std::to_string(max) +
+                     ", got '" + *text + "'");
+  return value;
+}
+
+// static/ below the current folder, else the one of the source tree this executable was
+// built from (<build>/bin/prime -> <source>/static).
+std::string resolve_static_root(const std::optional<std::string>& given) {
+  if (given) return *given;
+  if (std::filesystem::is_directory("static")) return "static";
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = exe.parent_path().parent_path().parent_path() / "static";
+    if (std::filesystem::is_directory(beside)) return beside.string();
+  }
+  return "static";
+}
+
+int serve(const ParsedArgs& args) {
+  web::ServerOptions options;
+  options.host = args.get("host").value_or("127.0.0.1");
+  options.port = static_cast<int>(parse_count(args, "port", 8080, 0, 65535));
+  options.workers = parse_count(args, "workers", 2, 1, 64);
+  options.queue = parse_count(args, "queue", 8, 0, 1024);
+  options.static_root = resolve_static_root(args.get("static"));
+  options.workbench.data_root = args.get("data").value_or("samples");
+
+  const ParamSet params = params_from_args(args);
+  const std::string model_path = resolve_model_path(args.get("model"));
+  options.workbench.model_path = model_path;
+  if (args.has("model") || std::filesystem::exists(model_path)) {
+    start_torch_program(args);
+    // An explicit --model that fails to load is an error; the default one is optional.
+    try {
+      options.workbench.model = std::make_shared<const Evaluator>(load_model_for(model_path, params));
+    } catch (const ModelFileError& e) {
+      if (args.has("model")) throw;
+      options.workbench.model_message = std::string("no model loaded: ") + e.what();
+      std::cerr << "warning: " << options.workbench.model_message << "\n";
+    }
+  } else {
+    options.workbench.model_message =
+        "no model loaded (" + model_path + " does not exist): candidates only; train one with `prime train`";
+  }
+
+  web::Server server(options);
+  server.bind();
+  std::cout << "PRIME workbench: " << server.url() << "  (" << server.workbench().scene_count() << " scenes from "
+            << options.workbench.data_root << ", "
+            << (options.workbench.model ? "model " + model_path : std::string("no model")) << ")\n"
+            << "Ctrl-C stops it." << std::endl;
+
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  std::thread listener([&server] { server.run(); });
+  while (!stop_requested.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::cerr << "stopping: finishing the requests in progress\n";
+  server.stop();
+  listener.join();
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> serve_commands() {
+  return {{"serve",
+           "start the web workbench (JSON API and interactive page) on a dataset; prints the URL",
+           with_params({{"data", "DIR", "dataset folder (default: samples)"},
+                        {"model", "PATH", "model file (default: samples/model/prime.pt when it exists)"},
+                        {"host", "H", "address to bind (default 127.0.0.1: this machine only)"},
+                        {"port", "P", "TCP port (default 8080; 0 picks a free one)"},
+                        {"workers", "N", "threads for prediction and rendering (default 2)"},
+                        {"queue", "N", "requests waiting for a worker before the server answers 503 (default 8)"},
+                        {"static", "DIR", "folder of the page (default: static/ of the source tree)"},
+                        {"threads", "N", "torch threads (default: all cores)"}}),
+           serve}};
+}
+
+}  // namespace prime::cli

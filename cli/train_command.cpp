@@ -1,0 +1,299 @@
+// prime train: fit PRIME's learned evaluator E on the candidate sets of one or more
+// datasets. Features are computed once per run (the generator is deterministic), scenes
+// are split into training and validation per source (real, synthetic), and every epoch is
+// validated with minADE_K / minFDE_K / MR_K, checkpointed and logged as JSON.
+#include "commands.h"
+#include "evaluator/evaluator.h"
+#include "evaluator/settings.h"
+#include "evaluator/trainer.h"
+#include "evaluator/training_example.h"
+#include "generator/candidates.h"
+#include "io/dataset.h"
+#include "model_args.h"
+#include "param_args.h"
+#include "scene_args.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+
+namespace prime::cli {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t p = 0;
+  while (p <= s.size()) {
+    const std::size_t q = std::min(s.find(',', p), s.size());
+    if (q > p) out.push_back(s.substr(p, q - p));
+    p = q + 1;
+  }
+  return out;
+}
+
+std::string duration_text(double seconds) {
+  const auto s = static_cast<long>(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+struct SourceCounts {
+  std::size_t scenes = 0, samples = 0, skipped = 0;
+};
+
+// Scene-level split per source: shuffled scene ids go to validation until the source's
+// share is reached; a scene that would overshoot it twice over is left in training.
+std::set<std::string> validation_scenes(const std::vector<TrainingExample>& examples, double fraction, std::uint64_t seed) {
+  std::set<std::string> val;
+  for (bool synthetic : {false, true}) {
+    std::map<std::string, std::size_t> per_scene;
+    std::size_t total = 0;
+    for (const auto& ex : examples)
+      if (ex.synthetic == synthetic) ++per_scene[ex.scene_id], ++total;
+    std::vector<std::string> ids;
+    for (const auto& [id, n] : per_scene) ids.push_back(id);
+    std::mt19937_64 rng(seed * 7919 + (synthetic ? 1 : 0));
+    std::shuffle(ids.begin(), ids.end(), rng);
+    const double target = fraction * static_cast<double>(total);
+    double taken = 0;
+    for (const auto& id : ids) {
+      if (taken >= target) break;
+      const double n = static_cast<double>(per_scene[id]);
+      if (taken > 0 && taken + n > 2.0 * target) continue;
+      val.insert(id);
+      taken += n;
+    }
+  }
+  return val;
+}
+
+json metrics_json(const std::vector<TrainingExample>& val, const ValidationResult& result, bool synthetic, std::size_t k) {
+  double ade = 0, fde = 0, miss = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < val.size(); ++i) {
+    if (val[i].synthetic != synthetic) continue;
+    ade += result.errors[i].ade;
+    fde += result.errors[i].fde;
+    miss += result.errors[i].miss;
+    ++n;
+  }
+  const std::string K = std::to_string(k);
+  if (n == 0) return {{"samples", 0}};
+  const double d = static_cast<double>(n);
+  return {{"samples", n}, {"minADE" + K, ade / d}, {"minFDE" + K, fde / d}, {"MR" + K, miss / d}};
+}
+
+void write_json(const std::string& path, const json& j) {
+  const std::string temporary = path + ".partial";
+  {
+    std::ofstream out(temporary);
+    if (!out) throw std::runtime_error("cannot write " + path);
+    out << j.dump(2) << "\n";
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+int train(const ParsedArgs& args) {
+  start_torch_program(args);
+  ParamSet params = params_from_args(args);
+  if (const auto e = args.get("epochs")) {
+    try {
+      params.set("train.epochs", std::stod(*e));
+    } catch (const std::exception& ex) {
+      throw UsageError("--epochs: " + std::string(ex.what()));
+    }
+  }
+  const EvaluatorSettings settings = EvaluatorSettings::from(params);
+  const SampleSettings sample_settings = SampleSettings::from(params);
+  const GeneratorSettings generator = GeneratorSettings::from(params);
+  const std::string out_path = args.require("out");
+  const std::string checkpoint_path = out_path + ".checkpoint";
+  const std::string log_path = args.get("log").value_or(
+      (std::filesystem::path(out_path).parent_path() / "training_log.json").string());
+  const bool quiet = args.has("quiet");
+  std::string command = "prime train";
+  for (const auto& [name, values] : args.values_)
+    for (const auto& v : values) command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
+
+  // Features once per run.
+  const auto feature_start = Clock::now();
+  std::vector<TrainingExample> examples;
+  std::map<std::string, SourceCounts> counts;  // "real", "synthetic"
+  const auto roots = split_commas(args.require("data"));
+  const std::size_t scene_limit = args.get("limit-scenes") ? std::stoul(*args.get("limit-scenes")) : SIZE_MAX;
+  for (const auto& root : roots) {
+    const io::DatasetIndex index = index_or_fail(root);
+    std::size_t done = 0;
+    for (const auto& entry : index.scenes) {
+      if (done >= scene_limit) break;
+      ++done;
+      Scene scene;
+      try {
+        scene = io::load_scene(entry);
+      } catch (const std::exception& e) {
+        std::cerr << "train: " << e.what() << " (scene skipped)\n";
+        continue;
+      }
+      SourceCounts& c = counts[scene.metadata.count("generator") ? "synthetic" : "real"];
+      ++c.scenes;
+      for (const auto& sample : select_samples(scene, sample_settings).samples) {
+        const CandidateSet set = generate_candidates(scene, sample, generator);
+        auto ex = make_training_example(scene, sample, set, settings.model);
+        if (!ex) {
+          ++c.skipped;
+          continue;
+        }
+        ++c.samples;
+        examples.push_back(std::move(*ex));
+      }
+      if (!quiet)
+        std::cerr << "\rtrain: features " << root << ": " << done << "/" << std::min(scene_limit, index.scenes.size())
+                  << " scenes, " << examples.size() << " samples   " << std::flush;
+    }
+    if (!quiet) std::cerr << "\n";
+  }
+  const double feature_seconds = std::chrono::duration<double>(Clock::now() - feature_start).count();
+  if (examples.empty()) throw std::runtime_error("no training sample with feasible candidates and ground truth in " + args.require("data"));
+
+  const std::set<std::string> val_ids = validation_scenes(examples, settings.train.val_fraction, settings.train.seed);
+  std::vector<TrainingExample> train_set, val_set;
+  json split = json::object();
+  for (auto& ex : examples) {
+    const bool is_val = val_ids.count(ex.scene_id) > 0;
+    json& slot = split[ex.synthetic ? "synthetic" : "real"];
+    if (!slot.is_object()) slot = {{"train_samples", 0}, {"val_samples", 0}};
+    slot[is_val ? "val_samples" : "train_samples"] = slot[is_val ? "val_samples" : "train_samples"].get<int>() + 1;
+    (is_val ? val_set : train_set).push_back(std::move(ex));
+  }
+  examples.clear();
+  for (auto& [source, c] : counts) {
+    std::set<std::string> val_scenes, train_scenes;
+    for (const auto& ex : val_set)
+      if ((source == "synthetic") == ex.synthetic) val_scenes.insert(ex.scene_id);
+    for (const auto& ex : train_set)
+      if ((source == "synthetic") == ex.synthetic) train_scenes.insert(ex.scene_id);
+    split[source]["scenes"] = c.scenes;
+    split[source]["samples"] = c.samples;
+    split[source]["samples_skipped_no_candidate_or_truth"] = c.skipped;
+    split[source]["train_scenes"] = train_scenes.size();
+    split[source]["val_scene_ids"] = val_scenes;
+  }
+
+  Evaluator model(settings.model, settings.train.seed);
+  Trainer trainer(model, settings.train);
+  json log = {{"command", command},
+              {"data", roots},
+              {"split", split},
+              {"feature_seconds", feature_seconds},
+              {"parameters", model.parameter_count()},
+              {"candidate_subsampling",
+               settings.train.max_candidates == 0
+                   ? std::string("none: every feasible candidate is scored in training")
+                   : "training scores at most " + std::to_string(settings.train.max_candidates) +
+                         " candidates per sample: the " + std::to_string(settings.train.keep_nearest) +
+                         " nearest the ground truth plus a uniform draw of the rest, redrawn every epoch; "
+                         "validation scores every candidate"},
+              {"augmentation",
+               {{"global_scaling", {settings.train.scale_min, settings.train.scale_max}},
+                {"drop", settings.train.drop_augmentation},
+                {"drop_rate_max", settings.train.drop_rate_max}}},
+              {"epochs", json::array()}};
+  json tunables = json::object();
+  for (const auto& spec : params.specs())
+    if (spec.name.rfind("model.", 0) == 0 || spec.name.rfind("train.", 0) == 0 || spec.name.rfind("predict.", 0) == 0)
+      tunables[spec.name] = params.get(spec.name);
+  log["tunables"] = tunables;
+
+  std::size_t first_epoch = 0;
+  if (args.has("resume") && std::filesystem::exists(checkpoint_path)) {
+    const Trainer::Resumed r = trainer.load_checkpoint(checkpoint_path);
+    first_epoch = r.epochs_done;
+    const json previous = json::parse(r.log_json);
+    if (previous.contains("epochs")) log["epochs"] = previous["epochs"];
+    log["resumed_at_epoch"] = first_epoch;
+    std::cerr << "train: resumed from " << checkpoint_path << " after epoch " << first_epoch << "\n";
+  } else if (args.has("resume")) {
+    std::cerr << "train: no checkpoint " << checkpoint_path << ": starting afresh\n";
+  }
+
+  std::cerr << "train: " << train_set.size() << " training and " << val_set.size() << " validation samples ("
+            << split.dump() << "), " << model.parameter_count() << " parameters, features in "
+            << duration_text(feature_seconds) << "\n";
+  const PredictSettings predict = settings.predict;
+  for (std::size_t epoch = first_epoch; epoch < settings.train.epochs; ++epoch) {
+    const auto bar = [&](const TrainProgress& p) {
+      if (quiet) return;
+      const int width = 30;
+      const int filled = p.total ? static_cast<int>(width * p.done / p.total) : width;
+      std::fprintf(stderr, "\repoch %zu/%zu [%s%s] %zu/%zu loss %.3f %.1f samples/s ETA %s   ", epoch + 1,
+                   settings.train.epochs, std::string(static_cast<std::size_t>(filled), '=').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), p.done, p.total, p.loss,
+                   p.samples_per_s, duration_text(p.eta_s).c_str());
+    };
+    const EpochStats stats = trainer.train_epoch(train_set, epoch, bar);
+    const auto val_start = Clock::now();
+    const ValidationResult v = trainer.validate(val_set, predict);
+    const double val_seconds = std::chrono::duration<double>(Clock::now() - val_start).count();
+    json entry = {{"epoch", epoch + 1},
+                  {"learning_rate", stats.learning_rate},
+                  {"train_loss", stats.loss},
+                  {"train_samples", stats.samples},
+                  {"train_candidates_per_sample", stats.samples ? static_cast<double>(stats.candidates) / static_cast<double>(stats.samples) : 0.0},
+                  {"train_seconds", stats.seconds},
+                  {"train_samples_per_s", stats.samples_per_s},
+                  {"val_loss", v.loss},
+                  {"val_seconds", val_seconds},
+                  {"val_real", metrics_json(val_set, v, false, predict.k)},
+                  {"val_synthetic", metrics_json(val_set, v, true, predict.k)}};
+    log["epochs"].push_back(entry);
+    const std::string K = std::to_string(predict.k);
+    const auto fmt = [&](const json& m) {
+      if (m.value("samples", 0) == 0) return std::string("-");
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%.3f/%.3f/%.3f", m["minADE" + K].get<double>(), m["minFDE" + K].get<double>(),
+                    m["MR" + K].get<double>());
+      return std::string(buf);
+    };
+    if (!quiet) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "epoch %zu: train loss %.4f, val loss %.4f, minADE%s/minFDE%s/MR%s real %s synthetic %s (%.0f s)\n",
+                 epoch + 1, stats.loss, v.loss, K.c_str(), K.c_str(), K.c_str(), fmt(entry["val_real"]).c_str(),
+                 fmt(entry["val_synthetic"]).c_str(), stats.seconds + val_seconds);
+    trainer.save_checkpoint(checkpoint_path, epoch + 1, log.dump());
+    json notes = {{"command", command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}};
+    model.save(out_path, notes.dump());
+    write_json(log_path, log);
+  }
+  std::cerr << "train: wrote " << out_path << ", " << log_path << " and " << checkpoint_path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> train_commands() {
+  return {{"train",
+           "train the learned evaluator on the candidate sets of datasets; writes the model, a checkpoint and a JSON log",
+           with_params({{"data", "DIR[,DIR...]", "dataset folders (real and synthetic scenes are told apart and split separately)"},
+                        {"out", "PATH", "model file to write (after every epoch)"},
+                        {"epochs", "N", "epochs (train.epochs)"},
+                        {"resume", "", "continue from PATH.checkpoint when it exists"},
+                        {"log", "PATH", "JSON log of every epoch (default: training_log.json beside --out)"},
+                        {"limit-scenes", "N", "use at most N scenes of each dataset folder"},
+                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
+                        {"quiet", "", "no progress bar"}}),
+           train}};
+}
+
+}  // namespace prime::cli

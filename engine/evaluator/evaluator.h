@@ -1,0 +1,68 @@
+#pragma once
+// PRIME's learned evaluator E behind a torch-free interface: the network lives in
+// torch_*.cpp files (library prime_evaluator), so code that scores or trains includes only
+// engine types here.
+#include "evaluator/features.h"
+#include "evaluator/prediction.h"
+#include "evaluator/settings.h"
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace prime {
+
+// A model file that is missing, truncated, corrupt, of another format version, or built
+// with other architecture tunables than asked for. The message says which.
+class ModelFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// "model.hidden: file 128, expected 64" for every architecture tunable that differs.
+std::vector<std::string> architecture_differences(const ModelSettings& file, const ModelSettings& expected);
+
+class Evaluator {
+ public:
+  // A freshly initialised network; the same seed gives the same weights.
+  explicit Evaluator(const ModelSettings& settings, std::uint64_t seed = 1);
+  ~Evaluator();
+  Evaluator(Evaluator&&) noexcept;
+  Evaluator& operator=(Evaluator&&) noexcept;
+
+  // Model files: a one-line format tag, a one-line JSON header (every model.* tunable, the
+  // parameter count, the payload size and checksum, free-form notes), then the weights.
+  // Throws ModelFileError.
+  static Evaluator load(const std::string& path);
+  // As load, but also throws ModelFileError naming each tunable that differs from expected.
+  static Evaluator load(const std::string& path, const ModelSettings& expected);
+  // notes_json: a JSON object stored in the header (training command, data counts...).
+  void save(const std::string& path, const std::string& notes_json = "{}") const;
+  // The header's notes of a loaded model ("{}" for a fresh one).
+  const std::string& notes_json() const;
+
+  const ModelSettings& settings() const;
+  std::size_t parameter_count() const;
+
+  // Probabilities over the sample's candidates (SampleFeatures order), summing to 1. Empty
+  // when the features have no candidate.
+  std::vector<float> score(const SampleFeatures& features) const;
+  // The same for several samples in one padded forward pass.
+  std::vector<std::vector<float>> score_batch(const std::vector<const SampleFeatures*>& samples) const;
+
+  // Features, scores, NMS: the whole of E for one sample.
+  Prediction predict(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
+                     const PredictSettings& settings) const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  explicit Evaluator(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace prime

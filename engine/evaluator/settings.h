@@ -1,0 +1,76 @@
+#pragma once
+// Tunables of PRIME's learned evaluator E: the network's architecture and inputs
+// ("model."), its training ("train.") and inference ("predict."). Plain values: nothing
+// here needs torch, so the catalog, the CLI and the web sliders can list them.
+#include "params/param_spec.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace prime {
+
+struct ModelSettings {
+  // Inputs (they shape the tensors, so they belong to the architecture).
+  double agent_radius_m = 30.0;     // neighbours within this distance of the target at t0
+  std::size_t max_agents = 16;      // target included; vehicles first, then by distance
+  std::size_t max_paths = 12;       // reachable reference paths kept, in generator order
+  double path_back_m = 20.0;        // path waypoints from target_s - back ...
+  double path_ahead_m = 120.0;      // ... to target_s + ahead
+  double waypoint_spacing_m = 2.0;  // waypoints every 2 m, as in the paper
+  double input_scale_m = 10.0;      // coordinates are divided by this before the first layer
+  // Sizes.
+  std::size_t hidden = 128;         // LSTM hidden size and attention width
+  std::size_t conv_channels = 64;   // temporal Conv1d output channels
+  std::size_t mlp_hidden = 432;     // width of the scoring MLP's two hidden layers
+  std::size_t future_stride = 3;    // Conv1d stride over candidate time steps
+  // Ablation switches (paper, table 3).
+  bool use_f2f = true;              // future-to-future self-attention
+  bool use_frenet = true;           // the (s, d) inputs ("SD")
+
+  static std::vector<ParamSpec> param_specs();
+  static ModelSettings from(const ParamSet& params);
+  // Every model.* tunable as (name, value), in declaration order: what a model file stores.
+  std::vector<std::pair<std::string, double>> values() const;
+  std::size_t path_points() const;  // waypoints per path
+};
+
+struct TrainSettings {
+  double tau = 10.0;                 // label temperature: psi = softmax(-Dist / tau), Dist in m^2
+  std::size_t epochs = 20;
+  std::size_t batch = 64;            // samples per optimizer step
+  std::size_t micro_batch = 8;       // samples per forward pass (gradients accumulate)
+  double learning_rate = 1e-3;
+  std::size_t lr_step_epochs = 10;   // learning rate divided by 10 every this many epochs
+  double scale_min = 0.75;           // random global scaling of every coordinate
+  double scale_max = 1.25;
+  bool drop_augmentation = true;     // imperfect tracking: pointwise drops of history points
+  double drop_rate_max = 0.6;        // per-sample drop rate drawn from [0, drop_rate_max]
+  std::size_t max_candidates = 128;  // candidates kept per training sample (0: all)
+  std::size_t keep_nearest = 16;     // of which the ones nearest the ground truth
+  double val_fraction = 0.15;        // share of scenes (per source) held out for validation
+  std::uint64_t seed = 1;
+
+  static std::vector<ParamSpec> param_specs();
+  static TrainSettings from(const ParamSet& params);
+};
+
+struct PredictSettings {
+  std::size_t k = 6;                 // trajectories returned
+  double nms_threshold_m = 2.0;      // endpoints closer than this suppress each other
+  double miss_threshold_m = 2.0;     // MR: no trajectory ends within this of the truth
+
+  static std::vector<ParamSpec> param_specs();
+  static PredictSettings from(const ParamSet& params);
+};
+
+struct EvaluatorSettings {
+  ModelSettings model;
+  TrainSettings train;
+  PredictSettings predict;
+
+  static std::vector<ParamSpec> param_specs();  // model.*, train.*, predict.*
+  static EvaluatorSettings from(const ParamSet& params);
+};
+
+}  // namespace prime

@@ -1,0 +1,175 @@
+#include "evaluator/model_file.h"
+#include "evaluator/torch_evaluator_impl.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace prime {
+
+namespace {
+constexpr const char* kModelTag = "PRIME-EVALUATOR-MODEL 1";
+
+std::string format_value(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+}  // namespace
+
+std::vector<std::string> architecture_differences(const ModelSettings& file, const ModelSettings& expected) {
+  std::vector<std::string> out;
+  const auto a = file.values(), b = expected.values();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].second != b[i].second)
+      out.push_back(a[i].first + ": file " + format_value(a[i].second) + ", expected " + format_value(b[i].second));
+  return out;
+}
+
+namespace evaluator_detail {
+
+std::string settings_json(const ModelSettings& settings) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, value] : settings.values()) j[name] = value;
+  return j.dump();
+}
+
+ModelSettings settings_from_json(const std::string& text, const std::string& path) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  ParamSet params(ModelSettings::param_specs());
+  std::vector<std::string> missing;
+  for (const auto& spec : params.specs()) {
+    if (!j.contains(spec.name) || !j[spec.name].is_number()) {
+      missing.push_back(spec.name);
+      continue;
+    }
+    try {
+      params.set(spec.name, j[spec.name].get<double>());
+    } catch (const ParamError& e) {
+      throw ModelFileError("model file " + path + " is incompatible: " + e.what());
+    }
+  }
+  std::vector<std::string> unknown;
+  for (const auto& [name, value] : j.items()) {
+    bool known = false;
+    for (const auto& spec : params.specs()) known = known || spec.name == name;
+    if (!known) unknown.push_back(name);
+  }
+  if (!missing.empty() || !unknown.empty()) {
+    std::string why;
+    for (const auto& n : missing) why += " missing " + n + ";";
+    for (const auto& n : unknown) why += " unknown " + n + ";";
+    throw ModelFileError("model file " + path + " is incompatible with this build's architecture tunables:" + why);
+  }
+  return ModelSettings::from(params);
+}
+
+std::string serialize_module(torch::nn::Module& module) {
+  torch::serialize::OutputArchive archive;
+  module.save(archive);
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+void deserialize_module(torch::nn::Module& module, const std::string& bytes, const std::string& path) {
+  std::map<std::string, std::vector<int64_t>> shapes;
+  for (const auto& p : module.named_parameters(true)) shapes[p.key()] = p.value().sizes().vec();
+  try {
+    std::istringstream in(bytes);
+    torch::serialize::InputArchive archive;
+    archive.load_from(in);
+    module.load(archive);
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw ModelFileError("model file " + path + " holds weights this network cannot take: " + what.substr(0, 300));
+  }
+  for (const auto& p : module.named_parameters(true)) {
+    if (shapes[p.key()] != p.value().sizes().vec())
+      throw ModelFileError("model file " + path + " is incompatible: parameter " + p.key() + " has another shape");
+  }
+}
+
+}  // namespace evaluator_detail
+
+Evaluator::Evaluator(const ModelSettings& settings, std::uint64_t seed) : impl_(std::make_unique<Impl>(settings)) {
+  if (settings.hidden % 4 != 0 || settings.conv_channels % 4 != 0 || settings.mlp_hidden % 4 != 0)
+    throw ParamError("model.hidden, model.conv_channels and model.mlp_hidden must be multiples of 4 (GroupNorm with 4 groups)");
+  net::initialise(impl_->net, seed);
+  impl_->net->eval();
+}
+
+Evaluator::Evaluator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Evaluator::~Evaluator() = default;
+Evaluator::Evaluator(Evaluator&&) noexcept = default;
+Evaluator& Evaluator::operator=(Evaluator&&) noexcept = default;
+
+const ModelSettings& Evaluator::settings() const { return impl_->settings; }
+const std::string& Evaluator::notes_json() const { return impl_->notes_json; }
+std::size_t Evaluator::parameter_count() const { return net::parameter_count(impl_->net); }
+
+void Evaluator::save(const std::string& path, const std::string& notes_json) const {
+  nlohmann::json header;
+  header["format"] = "prime-evaluator";
+  header["model"] = nlohmann::json::parse(evaluator_detail::settings_json(impl_->settings));
+  header["parameters"] = parameter_count();
+  header["notes"] = nlohmann::json::parse(notes_json);
+  write_model_container(path, kModelTag, header.dump(), evaluator_detail::serialize_module(*impl_->net));
+}
+
+Evaluator Evaluator::load(const std::string& path) {
+  const ModelContainer c = read_model_container(path, kModelTag);
+  const nlohmann::json header = nlohmann::json::parse(c.header_json);
+  if (!header.contains("model") || !header["model"].is_object())
+    throw ModelFileError("model file " + path + " has no architecture tunables in its header");
+  const ModelSettings settings = evaluator_detail::settings_from_json(header["model"].dump(), path);
+  auto impl = std::make_unique<Impl>(settings);
+  evaluator_detail::deserialize_module(*impl->net, c.payload, path);
+  impl->net->eval();
+  if (header.contains("notes")) impl->notes_json = header["notes"].dump();
+  return Evaluator(std::move(impl));
+}
+
+Evaluator Evaluator::load(const std::string& path, const ModelSettings& expected) {
+  Evaluator e = load(path);
+  const auto diff = architecture_differences(e.settings(), expected);
+  if (!diff.empty()) {
+    std::string why;
+    for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
+    throw ModelFileError("model file " + path + " has another architecture: " + why);
+  }
+  return e;
+}
+
+std::vector<std::vector<float>> Evaluator::score_batch(const std::vector<const SampleFeatures*>& samples) const {
+  std::vector<std::vector<float>> out(samples.size());
+  std::vector<const SampleFeatures*> scored;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i]->num_candidates == 0) continue;
+    scored.push_back(samples[i]);
+    where.push_back(i);
+  }
+  if (scored.empty()) return out;
+  torch::InferenceMode guard;
+  const FeatureBatch batch = collate(scored);
+  const torch::Tensor probs = impl_->net->forward(net::to_tensors(batch)).exp().contiguous();
+  const float* p = probs.data_ptr<float>();
+  for (std::size_t b = 0; b < scored.size(); ++b) {
+    const float* row = p + b * batch.num_candidates;
+    out[where[b]].assign(row, row + scored[b]->num_candidates);
+  }
+  return out;
+}
+
+std::vector<float> Evaluator::score(const SampleFeatures& features) const { return score_batch({&features})[0]; }
+
+Prediction Evaluator::predict(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
+                              const PredictSettings& settings) const {
+  const SampleFeatures features = build_features(scene, sample, set, impl_->settings);
+  return make_prediction(set, features, score(features), settings);
+}
+
+}  // namespace prime

@@ -1,0 +1,92 @@
+// The constraint panel: one slider per declared tunable, built from GET /api/params (the
+// page hard-codes none). Groups that shape training or the network's architecture do not
+// change a served prediction, so they are left out.
+const SKIPPED_GROUPS = new Set(['model', 'train']);
+const OPEN_GROUPS = new Set(['constraints', 'sampling']);
+
+function decimals(step) {
+  if (step >= 1) return 0;
+  return Math.min(6, Math.ceil(-Math.log10(step)));
+}
+
+export class ParamsPanel {
+  // onChange(name, value|undefined) runs on every move; undefined means back to the default.
+  constructor(container, specs, onChange) {
+    this.container = container;
+    this.specs = new Map(specs.filter((s) => !SKIPPED_GROUPS.has(s.group)).map((s) => [s.name, s]));
+    this.inputs = new Map();
+    this.onChange = onChange;
+    this.build();
+  }
+
+  build() {
+    const groups = new Map();
+    for (const spec of this.specs.values()) {
+      if (!groups.has(spec.group)) groups.set(spec.group, []);
+      groups.get(spec.group).push(spec);
+    }
+    this.container.replaceChildren();
+    for (const [group, specs] of groups) {
+      const details = document.createElement('details');
+      details.open = OPEN_GROUPS.has(group);
+      const summary = document.createElement('summary');
+      summary.textContent = `${group} (${specs.length})`;
+      details.appendChild(summary);
+      for (const spec of specs) details.appendChild(this.slider(spec));
+      this.container.appendChild(details);
+    }
+  }
+
+  slider(spec) {
+    const box = document.createElement('div');
+    box.className = 'param';
+    const row = document.createElement('div');
+    row.className = 'row';
+    const name = document.createElement('label');
+    name.className = 'name';
+    name.textContent = spec.name;
+    const id = `param-${spec.name.replace(/[^a-z0-9]/gi, '-')}`;
+    name.htmlFor = id;
+    const value = document.createElement('span');
+    row.append(name, value);
+    const input = document.createElement('input');
+    input.type = 'range';
+    input.id = id;
+    input.dataset.param = spec.name;
+    input.min = spec.min;
+    input.max = spec.max;
+    // A default off the slider's grid (min + n * step) would be snapped away by the
+    // browser, so such a slider moves freely instead.
+    const step = spec.step > 0 ? spec.step : (spec.max - spec.min) / 100;
+    const offGrid = Math.abs((spec.default - spec.min) / step - Math.round((spec.default - spec.min) / step)) > 1e-6;
+    input.step = offGrid ? 'any' : step;
+    input.value = spec.default;
+    const doc = document.createElement('div');
+    doc.className = 'doc';
+    doc.textContent = `${spec.doc} [${spec.min}…${spec.max}${spec.unit ? ' ' + spec.unit : ''}, default ${spec.default}]`;
+    const show = () => {
+      const v = Number(input.value);
+      value.textContent = `${spec.unit === 'bool' ? (v ? 'on' : 'off') : Number(v.toFixed(Math.max(decimals(step), 2))).toString()}${spec.unit && spec.unit !== 'bool' ? ' ' + spec.unit : ''}`;
+      name.classList.toggle('changed', v !== spec.default);
+    };
+    input.addEventListener('input', () => {
+      show();
+      const v = Number(input.value);
+      this.onChange(spec.name, v === spec.default ? undefined : v);
+    });
+    this.inputs.set(spec.name, { input, show });
+    show();
+    box.append(row, input, doc);
+    return box;
+  }
+
+  // values: {name: value} of the parameters away from their defaults.
+  setValues(values) {
+    for (const [name, { input, show }] of this.inputs) {
+      input.value = name in values ? values[name] : this.specs.get(name).default;
+      show();
+    }
+  }
+
+  knows(name) { return this.specs.has(name); }
+}

@@ -1,0 +1,135 @@
+// Real-browser test of the workbench page: starts `prime serve` on a free port with the
+// committed samples, opens the page in headless Debian Chromium, opens a sample scene,
+// moves a constraint slider and checks that the candidate count shown changes and equals
+// what /api/predict answers for the same parameters. Saves a screenshot.
+//
+// usage: node workbench_browser_test.mjs PRIME_EXE SOURCE_DIR ARTIFACT_DIR
+// exit 0: passed, 1: failed, 77: skipped (no Chromium or no playwright-core).
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const SKIP = 77;
+const [primeExe, sourceDir, artifactDir] = process.argv.slice(2);
+const chromiumPath = process.env.PRIME_CHROMIUM || '/usr/bin/chromium';
+if (!primeExe || !sourceDir || !artifactDir) {
+  console.error('usage: node workbench_browser_test.mjs PRIME_EXE SOURCE_DIR ARTIFACT_DIR');
+  process.exit(2);
+}
+if (!fs.existsSync(chromiumPath)) {
+  console.log(`SKIP: ${chromiumPath} not found (apt-get install chromium)`);
+  process.exit(SKIP);
+}
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch {
+  console.log('SKIP: playwright-core is not installed (cd tests/browser && npm ci)');
+  process.exit(SKIP);
+}
+
+function fail(message) {
+  throw new Error(message);
+}
+
+async function startServer() {
+  const server = spawn(primeExe, ['serve', '--port', '0', '--data', path.join(sourceDir, 'samples'),
+    '--static', path.join(sourceDir, 'static')],
+  { cwd: sourceDir, stdio: ['ignore', 'pipe', 'pipe'] });
+  const log = [];
+  server.stderr.on('data', (d) => log.push(d.toString()));
+  const url = await new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error(`prime serve printed no URL in 60 s:\n${out}\n${log.join('')}`)), 60000);
+    server.stdout.on('data', (d) => {
+      out += d.toString();
+      const m = out.match(/(http:\/\/127\.0\.0\.1:\d+\/)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    server.on('exit', (code) => { clearTimeout(timer); reject(new Error(`prime serve exited with ${code}:\n${out}\n${log.join('')}`)); });
+  });
+  return { server, url, log };
+}
+
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'prime-chromium-'));
+let context = null;
+let serverProcess = null;
+let exitCode = 0;
+try {
+  const started = await startServer();
+  serverProcess = started.server;
+  const { url } = started;
+  console.log(`server at ${url}`);
+
+  context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: chromiumPath,
+    headless: true,
+    viewport: { width: 1280, height: 800 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+  const page = context.pages()[0] || await context.newPage();
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  const firstScene = page.locator('#scene-list button').first();
+  const sceneId = await firstScene.getAttribute('data-scene');
+  await firstScene.click();
+  await page.waitForFunction(() => document.querySelector('#count-feasible').textContent !== '–', null, { timeout: 30000 });
+  const before = Number(await page.textContent('#count-feasible'));
+  console.log(`scene ${sceneId}: ${before} feasible candidates shown`);
+  if (!(await page.locator('#view polyline[data-feasible]').count())) fail('no feasible candidate drawn in the view');
+
+  // Move the curvature limit down with the keyboard, as a user would (0.33 -> 0.08 1/m).
+  const slider = page.locator('input[data-param="constraints.max_curvature"]');
+  if (!(await slider.count())) fail('no slider for constraints.max_curvature: the panel is not built from /api/params');
+  await slider.focus();
+  for (let i = 0; i < 25; ++i) await page.keyboard.press('ArrowLeft');
+  await page.waitForFunction((b) => {
+    const t = document.querySelector('#count-feasible').textContent;
+    return t !== '–' && Number(t) !== b && document.querySelector('#busy').hidden;
+  }, before, { timeout: 30000 });
+  await page.waitForTimeout(300);  // the debounced request has been answered: let the last one land
+  const after = Number(await page.textContent('#count-feasible'));
+  const totalShown = Number(await page.textContent('#count-total'));
+  const hash = new URLSearchParams(new URL(page.url()).hash.slice(1));
+  const params = {};
+  for (const [k, v] of hash) if (k.startsWith('p.')) params[k.slice(2)] = Number(v);
+  if (!('constraints.max_curvature' in params)) fail(`the URL hash does not hold the changed parameter: ${page.url()}`);
+  const body = { scene: hash.get('scene'), target: hash.get('target'), t0: Number(hash.get('t0')), params, states: 'none' };
+  const api = await (await fetch(`${url}api/predict`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) })).json();
+  console.log(`after the slider: ${after} shown, API says ${api.counts.feasible} of ${api.counts.candidates}`);
+  if (after === before) fail('the candidate count did not change');
+  if (after !== api.counts.feasible) fail(`shown ${after} feasible, API ${api.counts.feasible}`);
+  if (totalShown !== api.counts.candidates) fail(`shown ${totalShown} candidates, API ${api.counts.candidates}`);
+  const curvatureShown = Number(await page.textContent('[data-reason-count="curvature"]'));
+  if (curvatureShown !== api.rejected_by_reason.curvature) fail('rejections per reason differ from the API');
+
+  // A link reproduces the view: open the same URL in a new tab.
+  const second = await context.newPage();
+  await second.goto(page.url());
+  await second.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+  await second.waitForFunction(() => document.querySelector('#count-feasible').textContent !== '–', null, { timeout: 30000 });
+  const reproduced = Number(await second.textContent('#count-feasible'));
+  if (reproduced !== after) fail(`the link reproduced ${reproduced} feasible candidates, not ${after}`);
+  await second.close();
+
+  fs.mkdirSync(artifactDir, { recursive: true });
+  const shot = path.join(artifactDir, 'workbench.png');
+  await page.screenshot({ path: shot });
+  console.log(`screenshot: ${shot}`);
+  if (pageErrors.length) fail(`errors in the page:\n${pageErrors.join('\n')}`);
+  console.log('PASS');
+} catch (e) {
+  console.error(`FAIL: ${e.stack || e}`);
+  exitCode = 1;
+} finally {
+  if (context) await context.close().catch(() => {});
+  if (serverProcess) serverProcess.kill('SIGTERM');
+  fs.rmSync(userDataDir, { recursive: true, force: true });
+}
+process.exit(exitCode);

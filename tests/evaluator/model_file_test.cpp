@@ -1,0 +1,96 @@
+#include "evaluator/evaluator.h"
+#include "evaluator/trainer.h"
+#include "evaluator_fixture.h"
+#include "support/test_support.h"
+
+#include <filesystem>
+
+namespace prime {
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ModelFileError& e) {
+    return e.what();
+  }
+  return "(no ModelFileError)";
+}
+
+TEST(EvaluatorModelFile, SaveLoadReproducesScoresExactly) {
+  const auto dir = testing::scratch_dir("evaluator_model_file");
+  const Evaluator model(testing::tiny_model(), 21);
+  model.save((dir / "m.pt").string(), R"({"note": "test"})");
+  const Evaluator loaded = Evaluator::load((dir / "m.pt").string());
+  EXPECT_EQ(loaded.parameter_count(), model.parameter_count());
+  EXPECT_TRUE(architecture_differences(loaded.settings(), model.settings()).empty());
+  EXPECT_NE(loaded.notes_json().find("test"), std::string::npos);
+  for (const auto& s : testing::sample_scenes()) {
+    const SampleFeatures f = build_features(s.scene, s.sample, s.set, model.settings());
+    EXPECT_EQ(model.score(f), loaded.score(f)) << s.scene.id;
+  }
+}
+
+TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
+  const auto dir = testing::scratch_dir("evaluator_bad_model");
+  const std::string good = (dir / "good.pt").string();
+  Evaluator(testing::tiny_model(), 1).save(good);
+  const std::string bytes = testing::read_file(good);
+
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "absent.pt").string()); }).find("not found"), std::string::npos);
+
+  testing::write_file(dir / "short.pt", bytes.substr(0, bytes.size() - 100));
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "short.pt").string()); }).find("truncated"), std::string::npos);
+
+  testing::write_file(dir / "header_only.pt", bytes.substr(0, bytes.find('\n') + 10));
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "header_only.pt").string()); }).find("model file"), std::string::npos);
+
+  std::string flipped = bytes;
+  flipped[flipped.size() - 50] ^= 0x55;
+  testing::write_file(dir / "flipped.pt", flipped);
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "flipped.pt").string()); }).find("damaged"), std::string::npos);
+
+  testing::write_file(dir / "other.pt", "PK\x03\x04 some zip archive");
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "other.pt").string()); }).find("is not a"), std::string::npos);
+
+  ModelSettings other = testing::tiny_model();
+  other.hidden = 24;
+  other.use_f2f = false;
+  const std::string mismatch = message_of([&] { Evaluator::load(good, other); });
+  EXPECT_NE(mismatch.find("model.hidden: file 16, expected 24"), std::string::npos) << mismatch;
+  EXPECT_NE(mismatch.find("model.use_f2f"), std::string::npos) << mismatch;
+  EXPECT_EQ(mismatch.find("model.mlp_hidden"), std::string::npos) << mismatch;
+
+  // A header from another build: a tunable this build does not know.
+  std::string renamed = bytes;
+  const auto at = renamed.find("model.hidden");
+  renamed.replace(at, 12, "model.hidder");
+  testing::write_file(dir / "renamed.pt", renamed);
+  const std::string incompatible = message_of([&] { Evaluator::load((dir / "renamed.pt").string()); });
+  EXPECT_NE(incompatible.find("unknown model.hidder"), std::string::npos) << incompatible;
+  EXPECT_NE(incompatible.find("missing model.hidden"), std::string::npos) << incompatible;
+}
+
+TEST(EvaluatorModelFile, CheckpointRestoresWeightsAndRejectsOtherArchitectures) {
+  const auto dir = testing::scratch_dir("evaluator_checkpoint");
+  Evaluator model(testing::tiny_model(), 4);
+  Trainer trainer(model, TrainSettings{});
+  trainer.save_checkpoint((dir / "c.ckpt").string(), 3, R"({"epochs": []})");
+  Evaluator fresh(testing::tiny_model(), 99);
+  Trainer resumed(fresh, TrainSettings{});
+  const auto r = resumed.load_checkpoint((dir / "c.ckpt").string());
+  EXPECT_EQ(r.epochs_done, 3u);
+  const auto& s = testing::sample_scenes().front();
+  const SampleFeatures f = build_features(s.scene, s.sample, s.set, model.settings());
+  EXPECT_EQ(model.score(f), fresh.score(f));
+
+  ModelSettings other = testing::tiny_model();
+  other.mlp_hidden = 64;
+  Evaluator different(other, 1);
+  Trainer t(different, TrainSettings{});
+  const std::string why = message_of([&] { t.load_checkpoint((dir / "c.ckpt").string()); });
+  EXPECT_NE(why.find("model.mlp_hidden"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace prime

@@ -1,0 +1,54 @@
+#pragma once
+// prime serve's HTTP side: cpp-httplib routes that map requests onto the Workbench, a
+// bounded queue in front of the expensive routes, static files, JSON errors and a log
+// line per request. Routes and JSON mapping only: the work itself is the engine's.
+#include "web/workbench.h"
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace prime::web {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";  // loopback unless asked otherwise
+  int port = 8080;                 // 0: any free port (see Server::port)
+  std::string static_root;         // the page's folder; empty: API only
+  std::size_t workers = 2;         // threads running prediction and rendering
+  std::size_t queue = 8;           // requests waiting for a worker before 503
+  std::size_t http_threads = 0;    // 0: workers + queue + 8 (browsers hold keep-alive connections)
+  std::size_t max_body_bytes = 1 << 20;
+  int retry_after_s = 1;
+  bool log_requests = true;        // one line per request on stderr
+  // Runs on the worker before each queued task: lets tests hold a worker busy.
+  std::function<void()> before_work;
+  WorkbenchOptions workbench;
+};
+
+class Server {
+ public:
+  // Indexes the dataset; throws std::runtime_error when it holds no scene.
+  explicit Server(ServerOptions options);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Binds host:port (any free port when port is 0) and returns the port; throws
+  // std::runtime_error when the address cannot be bound.
+  int bind();
+  // Serves until stop(); then finishes the running work and returns.
+  void run();
+  // Safe from any thread (not from a signal handler: set a flag there and call this).
+  void stop();
+
+  int port() const;
+  std::string url() const;  // http://host:port/
+  Workbench& workbench();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace prime::web

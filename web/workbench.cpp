@@ -1,0 +1,908 @@
+#include "web/workbench.h"
+
+#include "evaluator/evaluator.h"
+#include "evaluator/settings.h"
+#include "generator/candidates.h"
+#include "generator/coverage.h"
+#include "io/candidate_json.h"
+#include "io/dataset.h"
+#include "metrics/forecast_metrics.h"
+#include "params/catalog.h"
+#include "renderer/figure_builder.h"
+#include "renderer/png_renderer.h"
+#include "renderer/svg.h"
+#include "scene/samples.h"
+#include "web/lru_cache.h"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+namespace prime::web {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+double r3(double v) { return std::round(v * 1e3) / 1e3; }
+
+std::string lowercase(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+std::optional<std::string> query_value(const QueryParams& query, const std::string& name) {
+  const auto it = query.find(name);
+  if (it == query.end()) return std::nullopt;
+  return it->second;
+}
+
+std::size_t parse_count(const std::string& text, const std::string& field, std::size_t max) {
+  std::size_t value = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty())
+    throw ApiError(400, field + " expects a non-negative whole number, got '" + text + "'", field);
+  if (value > max) throw ApiError(400, field + " must be at most " + std::to_string(max), field);
+  return value;
+}
+
+double parse_number(const std::string& text, const std::string& field) {
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty() || !std::isfinite(value))
+    throw ApiError(400, field + " expects a number, got '" + text + "'", field);
+  return value;
+}
+
+void set_param(ParamSet& params, const std::string& name, double value, const std::string& field) {
+  try {
+    params.set(name, value);
+  } catch (const ParamError& e) {
+    throw ApiError(400, e.what(), field);
+  }
+}
+
+// Tunables given in a query: "param=name%3Dvalue" (as `prime render --param`; the '=' inside
+// must be encoded) or "p.name=value" (as the page's URL hash).
+void apply_query_params(const QueryParams& query, ParamSet& params) {
+  for (const auto& [key, value] : query) {
+    std::string name, text;
+    if (key == "param") {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos)
+        throw ApiError(400, "param expects name=value with the '=' encoded as %3D, got '" + value + "'", "param");
+      name = value.substr(0, eq);
+      text = value.substr(eq + 1);
+    } else if (key.rfind("p.", 0) == 0) {
+      name = key.substr(2);
+      text = value;
+    } else {
+      continue;
+    }
+    set_param(params, name, parse_number(text, "params." + name), "params." + name);
+  }
+}
+
+// The parameters that differ from their defaults, in declaration order: the part of a
+// cache key (and of an answer) that says which tuning produced it.
+std::string params_key(const ParamSet& params) {
+  std::string key;
+  char buffer[64];
+  for (const auto& spec : params.specs()) {
+    if (params.is_default(spec.name)) continue;
+    std::snprintf(buffer, sizeof buffer, "%.17g", params.get(spec.name));
+    key += spec.name + "=" + buffer + ";";
+  }
+  return key;
+}
+
+void append_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, end);
+}
+
+// The candidates as io::candidate_json writes them (same fields, same rounding), with the
+// per-step state columns written straight into the text: building them as JSON values cost
+// about 120 ms per answer for a typical sample, a tenth of that this way.
+std::string candidates_text(const std::vector<Candidate>& candidates, bool with_states) {
+  std::string out = "[";
+  out.reserve(with_states ? candidates.size() * 2600 : candidates.size() * 120);
+  const auto column = [&](const char* name, const Candidate& c, auto&& value, double scale) {
+    out += '"';
+    out += name;
+    out += "\":[";
+    for (std::size_t i = 0; i < c.states.size(); ++i) {
+      if (i) out += ',';
+      append_number(out, std::round(value(c.states[i]) * scale) / scale);
+    }
+    out += ']';
+  };
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const Candidate& c = candidates[k];
+    if (k) out += ',';
+    std::string head = io::candidate_json(c, false).dump();
+    if (!with_states) {
+      out += head;
+      continue;
+    }
+    head.pop_back();  // the closing brace: the states go inside
+    out += head;
+    out += ",\"states\":{";
+    column("t", c, [](const TrajectoryState& st) { return st.t; }, 1e3);
+    out += ',';
+    column("x", c, [](const TrajectoryState& st) { return st.position.x(); }, 1e3);
+    out += ',';
+    column("y", c, [](const TrajectoryState& st) { return st.position.y(); }, 1e3);
+    out += ',';
+    column("heading", c, [](const TrajectoryState& st) { return st.heading; }, 1e5);
+    out += ',';
+    column("v", c, [](const TrajectoryState& st) { return st.speed; }, 1e3);
+    out += ',';
+    column("a", c, [](const TrajectoryState& st) { return st.accel; }, 1e3);
+    out += ',';
+    column("kappa", c, [](const TrajectoryState& st) { return st.kappa; }, 1e5);
+    out += ',';
+    column("s", c, [](const TrajectoryState& st) { return st.s; }, 1e3);
+    out += ',';
+    column("d", c, [](const TrajectoryState& st) { return st.d; }, 1e3);
+    out += "}}";
+  }
+  out += ']';
+  return out;
+}
+
+json changed_params_json(const ParamSet& params) {
+  json out = json::object();
+  for (const auto& spec : params.specs())
+    if (!params.is_default(spec.name)) out[spec.name] = params.get(spec.name);
+  return out;
+}
+
+json points_json(const Polyline& line) {
+  json out = json::array();
+  for (const Vec2& p : line) out.push_back({r3(p.x()), r3(p.y())});
+  return out;
+}
+
+json scene_document(const Scene& scene, const SampleSelection& selection) {
+  json lanes = json::array();
+  for (const auto& lane : scene.map->lanes()) {
+    lanes.push_back({{"id", lane.id},
+                     {"type", to_string(lane.type)},
+                     {"intersection", lane.is_intersection},
+                     {"centerline", points_json(lane.centerline)},
+                     {"left", points_json(lane.left_boundary)},
+                     {"right", points_json(lane.right_boundary)},
+                     {"successors", lane.successors},
+                     {"predecessors", lane.predecessors}});
+  }
+  json areas = json::array();
+  for (const auto& area : scene.map->drivable_areas())
+    areas.push_back({{"id", area.id}, {"boundary", points_json(area.boundary)}});
+  json tracks = json::array();
+  for (const auto& track : scene.tracks) {
+    json x = json::array(), y = json::array(), heading = json::array(), valid = json::array();
+    for (std::size_t k = 0; k < track.steps(); ++k) {
+      const bool ok = track.valid[k] != 0;
+      valid.push_back(ok ? 1 : 0);
+      x.push_back(ok ? json(r3(track.position[k].x())) : json(nullptr));
+      y.push_back(ok ? json(r3(track.position[k].y())) : json(nullptr));
+      heading.push_back(ok && track.has_heading ? json(std::round(track.heading[k] * 1e4) / 1e4) : json(nullptr));
+    }
+    json item{{"id", track.id}, {"type", to_string(track.type)}, {"category", track.category},
+              {"role", to_string(track.role)}, {"vehicle", is_vehicle(track.type)},
+              {"x", x}, {"y", y}, {"heading", heading}, {"valid", valid}};
+    if (track.size) item["size"] = {{"length", track.size->length}, {"width", track.size->width}};
+    tracks.push_back(std::move(item));
+  }
+  json samples = json::array();
+  for (const auto& s : selection.samples)
+    samples.push_back({{"target", s.target_id}, {"t0", s.t0}, {"history_steps", s.history_steps},
+                       {"future_steps", s.future_steps}, {"origin", to_string(s.origin)}});
+  const Bounds b = scene.map->bounds();
+  json out{{"id", scene.id},
+           {"format", to_string(scene.source.format)},
+           {"dt", scene.dt},
+           {"num_steps", scene.num_steps},
+           {"duration_s", scene.duration_s()},
+           {"observed_steps", scene.observed_steps},
+           {"metadata", scene.metadata},
+           {"warnings", scene.warnings},
+           {"bounds", b.empty() ? json(nullptr) : json{r3(b.min.x()), r3(b.min.y()), r3(b.max.x()), r3(b.max.y())}},
+           {"map", {{"lanes", lanes}, {"drivable_areas", areas}}},
+           {"tracks", tracks},
+           {"samples", samples}};
+  out["focal_track_id"] = scene.focal_track_id ? json(*scene.focal_track_id) : json(nullptr);
+  return out;
+}
+
+// As `prime generate --target --t0` chooses: the first selected sample (of the target, if
+// given); with t0, exactly that window, checked against the scene's length.
+PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
+                               const std::optional<std::size_t>& t0) {
+  const SampleSelection selection = select_samples(scene, settings);
+  if (target && !scene.find_track(*target)) throw ApiError(404, "no track '" + *target + "' in scene " + scene.id, "target");
+  if (t0) {
+    const std::string id = target ? *target : (selection.samples.empty() ? std::string() : selection.samples[0].target_id);
+    if (id.empty()) throw ApiError(400, "t0 needs a target: the scene has no default sample", "target");
+    const auto history = static_cast<std::size_t>(std::llround(settings.history_s / scene.dt));
+    const auto future = static_cast<std::size_t>(std::llround(settings.future_s / scene.dt));
+    if (*t0 + 1 < history || *t0 + future >= scene.num_steps)
+      throw ApiError(400,
+                     "t0 " + std::to_string(*t0) + " leaves no room for " + std::to_string(history) + " observed and " +
+                         std::to_string(future) + " future steps in a scene of " + std::to_string(scene.num_steps) +
+                         " (valid: " + std::to_string(history > 0 ? history - 1 : 0) + ".." +
+                         std::to_string(scene.num_steps > future ? scene.num_steps - future - 1 : 0) + ")",
+                     "t0");
+    return {scene.id, id, *t0, history, future, SampleOrigin::Window};
+  }
+  for (const auto& s : selection.samples)
+    if (!target || s.target_id == *target) return s;
+  if (target) throw ApiError(400, "track '" + *target + "' gives no sample with these settings: give t0", "target");
+  throw ApiError(400, "scene " + scene.id + " has no sample with these settings: give target and t0", "target");
+}
+
+std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample& sample) {
+  const Track* track = scene.find_track(sample.target_id);
+  if (!track) return std::nullopt;
+  Polyline truth;
+  for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) {
+    if (k >= track->steps() || !track->valid[k]) return std::nullopt;
+    truth.push_back(track->position[k]);
+  }
+  return truth;
+}
+
+Forecast forecast_of(const Prediction& prediction) {
+  Forecast forecast;
+  for (const auto& t : prediction.trajectories) {
+    Polyline line;
+    for (const auto& st : t.candidate.states) line.push_back(st.position);
+    forecast.trajectories.push_back(std::move(line));
+    forecast.probabilities.push_back(t.probability);
+  }
+  return forecast;
+}
+
+json metrics_json(const SampleMetrics& m) {
+  json out{{"k_used", m.k_used}, {"best", m.best}, {"minADE", r3(m.min_ade)}, {"minFDE", r3(m.min_fde)},
+           {"MR", m.miss ? 1 : 0}};
+  if (m.brier_min_fde) out["brier_minFDE"] = r3(*m.brier_min_fde);
+  return out;
+}
+
+// The failure browser's metrics; the first six need the evaluator's K trajectories.
+struct MetricChoice {
+  std::string name;
+  std::size_t k = 0;  // 0: the generator's oracle
+  enum Kind { Ade, Fde, Miss } kind = Fde;
+};
+
+const std::vector<MetricChoice>& metric_choices() {
+  static const std::vector<MetricChoice> choices = {
+      {"minADE1", 1, MetricChoice::Ade}, {"minFDE1", 1, MetricChoice::Fde}, {"MR1", 1, MetricChoice::Miss},
+      {"minADE6", 6, MetricChoice::Ade}, {"minFDE6", 6, MetricChoice::Fde}, {"MR6", 6, MetricChoice::Miss},
+      {"oracleADE", 0, MetricChoice::Ade}, {"oracleFDE", 0, MetricChoice::Fde}};
+  return choices;
+}
+
+struct FailureRow {
+  std::string scene, target;
+  std::size_t t0 = 0;
+  double value = 0.0;
+  std::size_t feasible = 0;
+};
+
+struct FailureJob {
+  std::string id, key, metric;
+  double threshold = 0.0;
+  Clock::time_point started = Clock::now();
+  std::atomic<std::size_t> scenes_done{0}, samples_done{0};
+  std::size_t scenes_total = 0;
+  std::atomic<bool> finished{false};
+  mutable std::mutex mutex;  // guards the fields below
+  std::string state = "running";  // running, done, failed, cancelled
+  std::string error;
+  std::vector<FailureRow> rows;
+  std::size_t skipped = 0;  // samples without a value (no candidate, no ground truth)
+  double elapsed_ms = 0.0;
+};
+
+}  // namespace
+
+struct Workbench::Impl {
+  WorkbenchOptions options;
+  io::DatasetIndex index;
+  std::map<std::string, std::size_t> by_id;
+  ParamSet defaults = default_params();
+  std::string params_document;
+  LruCache<Scene> scenes;
+  LruCache<std::string> scene_documents;
+  LruCache<std::string> predictions;
+  LruCache<Payload> figures;
+  std::mutex summary_mutex;
+  std::map<std::string, json> summaries;  // one small entry per listed scene
+  std::mutex model_mutex;                 // the network is run by one request at a time
+  std::vector<std::unique_ptr<render::PngRenderer>> renderers;  // slot i touched only by worker i
+  mutable std::mutex jobs_mutex;
+  std::map<std::string, std::shared_ptr<FailureJob>> jobs;
+  std::vector<std::string> job_order;
+  std::vector<std::pair<std::shared_ptr<FailureJob>, std::jthread>> job_threads;
+  std::size_t next_job = 1;
+
+  explicit Impl(WorkbenchOptions o)
+      : options(std::move(o)),
+        scenes(options.scene_cache),
+        scene_documents(options.scene_cache),
+        predictions(options.result_cache),
+        figures(options.result_cache) {
+    renderers.resize(std::max<std::size_t>(1, options.render_workers));
+  }
+
+  const io::SceneEntry& entry(const std::string& id, const std::string& field) const {
+    const auto it = by_id.find(id);
+    if (it == by_id.end()) throw ApiError(404, "no scene '" + id + "' in " + index.root, field);
+    return index.scenes[it->second];
+  }
+
+  std::shared_ptr<const Scene> scene(const std::string& id) {
+    if (auto hit = scenes.find(id)) return hit;
+    const io::SceneEntry& e = entry(id, "scene");
+    std::shared_ptr<const Scene> loaded;
+    try {
+      loaded = std::make_shared<const Scene>(io::load_scene(e));
+    } catch (const std::exception& ex) {
+      throw ApiError(422, std::string("scene failed to load: ") + ex.what(), "scene");
+    }
+    scenes.insert(id, loaded);
+    return loaded;
+  }
+
+  std::optional<Prediction> run_model(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
+                                      const PredictSettings& settings, double& ms) {
+    if (!options.model || set.feasible.empty()) return std::nullopt;
+    std::lock_guard lock(model_mutex);
+    const auto start = Clock::now();
+    Prediction p = options.model->predict(scene, sample, set, settings);
+    ms = ms_since(start);
+    return p;
+  }
+
+  json model_json() const {
+    json out{{"loaded", options.model != nullptr}, {"path", options.model_path}};
+    if (options.model) out["parameters"] = options.model->parameter_count();
+    else out["message"] = options.model_message.empty() ? "no model loaded: candidates only, no scores" : options.model_message;
+    return out;
+  }
+
+  void run_job(const std::shared_ptr<FailureJob>& job, ParamSet params, std::stop_token stop);
+};
+
+Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+  impl_->index = io::index_dataset(impl_->options.data_root);
+  if (impl_->index.scenes.empty()) throw std::runtime_error("no scenes found under " + impl_->options.data_root);
+  for (std::size_t i = 0; i < impl_->index.scenes.size(); ++i) impl_->by_id[impl_->index.scenes[i].id] = i;
+  json list = json::array();
+  for (const auto& spec : all_param_specs()) {
+    const auto dot = spec.name.find('.');
+    list.push_back({{"name", spec.name}, {"group", spec.name.substr(0, dot)}, {"default", spec.default_value},
+                    {"min", spec.min}, {"max", spec.max}, {"step", spec.step}, {"unit", spec.unit}, {"doc", spec.doc}});
+  }
+  impl_->params_document = json{{"params", list}}.dump();
+}
+
+Workbench::~Workbench() { stop(); }
+
+void Workbench::stop() {
+  std::vector<std::pair<std::shared_ptr<FailureJob>, std::jthread>> threads;
+  {
+    std::lock_guard lock(impl_->jobs_mutex);
+    threads.swap(impl_->job_threads);
+  }
+  for (auto& [job, thread] : threads) thread.request_stop();
+  threads.clear();  // joins
+}
+
+bool Workbench::has_model() const { return impl_->options.model != nullptr; }
+std::size_t Workbench::scene_count() const { return impl_->index.scenes.size(); }
+
+json Workbench::health() const {
+  return {{"status", "ok"}, {"scenes", impl_->index.scenes.size()}, {"data", impl_->index.root},
+          {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}};
+}
+
+const std::string& Workbench::params_json() const { return impl_->params_document; }
+
+json Workbench::scenes(const QueryParams& query) {
+  const std::size_t offset = query_value(query, "offset") ? parse_count(*query_value(query, "offset"), "offset", 1u << 30) : 0;
+  const std::size_t limit = query_value(query, "limit") ? parse_count(*query_value(query, "limit"), "limit", 500) : 50;
+  const std::string filter = lowercase(query_value(query, "filter").value_or(""));
+  std::vector<const io::SceneEntry*> matching;
+  for (const auto& e : impl_->index.scenes)
+    if (filter.empty() || lowercase(e.id).find(filter) != std::string::npos ||
+        lowercase(to_string(e.format)).find(filter) != std::string::npos)
+      matching.push_back(&e);
+  json items = json::array();
+  const SampleSettings sample_settings = SampleSettings::from(impl_->defaults);
+  for (std::size_t i = offset; i < matching.size() && i < offset + limit; ++i) {
+    const io::SceneEntry& e = *matching[i];
+    {
+      std::lock_guard lock(impl_->summary_mutex);
+      if (const auto it = impl_->summaries.find(e.id); it != impl_->summaries.end()) {
+        items.push_back(it->second);
+        continue;
+      }
+    }
+    // First listing of this scene: load it once for its duration and sample count.
+    json summary{{"id", e.id}, {"format", to_string(e.format)}, {"source", e.path}};
+    try {
+      const auto scene = impl_->scene(e.id);
+      summary["duration_s"] = scene->duration_s();
+      summary["samples"] = select_samples(*scene, sample_settings).samples.size();
+      summary["tracks"] = scene->tracks.size();
+      summary["lanes"] = scene->map->lanes().size();
+      if (auto g = scene->metadata.find("generator"); g != scene->metadata.end()) summary["generator"] = g->second;
+    } catch (const ApiError& ex) {
+      summary["error"] = ex.what();
+    }
+    std::lock_guard lock(impl_->summary_mutex);
+    impl_->summaries[e.id] = summary;
+    items.push_back(std::move(summary));
+  }
+  return {{"total", matching.size()}, {"offset", offset}, {"limit", limit}, {"filter", filter}, {"scenes", items}};
+}
+
+std::shared_ptr<const std::string> Workbench::scene_json(const std::string& id) {
+  if (auto hit = impl_->scene_documents.find(id)) return hit;
+  const auto scene = impl_->scene(id);
+  auto doc = std::make_shared<const std::string>(
+      scene_document(*scene, select_samples(*scene, SampleSettings::from(impl_->defaults))).dump());
+  impl_->scene_documents.insert(id, doc);
+  return doc;
+}
+
+namespace {
+
+// The request fields every sample-based route shares: scene, target, t0.
+void read_sample_fields(const json& body, std::string& scene, std::optional<std::string>& target,
+                        std::optional<std::size_t>& t0) {
+  if (!body.contains("scene")) throw ApiError(400, "scene is required", "scene");
+  if (!body["scene"].is_string()) throw ApiError(400, "scene must be a string", "scene");
+  scene = body["scene"].get<std::string>();
+  if (body.contains("target") && !body["target"].is_null()) {
+    if (!body["target"].is_string()) throw ApiError(400, "target must be a string (a track id)", "target");
+    target = body["target"].get<std::string>();
+  }
+  if (body.contains("t0") && !body["t0"].is_null()) {
+    if (!body["t0"].is_number_integer() || body["t0"].get<long long>() < 0)
+      throw ApiError(400, "t0 must be a non-negative whole number (a step index)", "t0");
+    t0 = body["t0"].get<std::size_t>();
+  }
+}
+
+}  // namespace
+
+PredictRequest Workbench::parse_predict(const std::string& body_text) const {
+  json body;
+  try {
+    body = json::parse(body_text);
+  } catch (const json::parse_error& e) {
+    throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
+  }
+  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object", "body");
+  static const std::vector<std::string> known = {"scene", "target", "t0", "params", "k", "states"};
+  for (const auto& [key, value] : body.items())
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, k, states)", key);
+  PredictRequest request{"", std::nullopt, std::nullopt, impl_->defaults, StateDetailRequest::All, ""};
+  read_sample_fields(body, request.scene, request.target, request.t0);
+  impl_->entry(request.scene, "scene");
+  if (body.contains("params")) {
+    const json& params = body["params"];
+    if (!params.is_object()) throw ApiError(400, "params must be an object of {name: number}", "params");
+    for (const auto& [name, value] : params.items()) {
+      const std::string field = "params." + name;
+      double number = 0.0;
+      if (value.is_boolean()) number = value.get<bool>() ? 1.0 : 0.0;
+      else if (value.is_number()) number = value.get<double>();
+      else throw ApiError(400, field + " must be a number", field);
+      set_param(request.params, name, number, field);
+    }
+  }
+  if (body.contains("k")) {
+    if (!body["k"].is_number_integer()) throw ApiError(400, "k must be a whole number", "k");
+    set_param(request.params, "predict.k", body["k"].get<double>(), "k");
+  }
+  if (body.contains("states")) {
+    const json& s = body["states"];
+    if (!s.is_string() || (s != "all" && s != "feasible" && s != "none"))
+      throw ApiError(400, "states must be \"all\", \"feasible\" or \"none\"", "states");
+    request.states = s == "all" ? StateDetailRequest::All : s == "feasible" ? StateDetailRequest::Feasible : StateDetailRequest::None;
+  }
+  request.cache_key = request.scene + "|" + request.target.value_or("") + "|" +
+                      (request.t0 ? std::to_string(*request.t0) : std::string("-")) + "|" +
+                      std::to_string(static_cast<int>(request.states)) + "|" + params_key(request.params);
+  return request;
+}
+
+std::shared_ptr<const std::string> Workbench::cached_prediction(const PredictRequest& request) {
+  return impl_->predictions.find(request.cache_key);
+}
+
+std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& request) {
+  if (auto hit = impl_->predictions.find(request.cache_key)) return hit;
+  const auto start = Clock::now();
+  const auto scene = impl_->scene(request.scene);
+  const PredictionSample sample =
+      choose_sample(*scene, SampleSettings::from(request.params), request.target, request.t0);
+  const CandidateSet set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
+  const MetricSettings metric_settings = MetricSettings::from(request.params);
+  const auto oracle_result = oracle(set, *scene, sample, metric_settings.miss_threshold_m);
+  const io::StateDetail detail = request.states == StateDetailRequest::All        ? io::StateDetail::All
+                                 : request.states == StateDetailRequest::Feasible ? io::StateDetail::Feasible
+                                                                                  : io::StateDetail::None;
+  json out = io::candidate_set_json(set, io::StateDetail::None, oracle_result);
+  // The candidate lists are written below, straight to text (see candidates_text).
+  out.erase("feasible_candidates");
+  out.erase("rejected_candidates");
+  const ConstraintSettings limits = ConstraintSettings::from(request.params);
+  out["sample"] = {{"target", sample.target_id}, {"t0", sample.t0}, {"history_steps", sample.history_steps},
+                   {"future_steps", sample.future_steps}, {"origin", to_string(sample.origin)}, {"dt", scene->dt}};
+  out["limits"] = {{"max_speed", limits.max_speed}, {"max_accel", limits.max_accel}, {"max_curvature", limits.max_curvature}};
+  out["params"] = changed_params_json(request.params);
+  out["model"] = impl_->model_json();
+  // The checks in the order they run, with the colour the renderer draws each in, so the
+  // page and the server's figures agree.
+  json reasons = json::array();
+  for (RejectReason r : kRejectReasons) {
+    const render::Rgba c = figures::reject_colour(r);
+    char colour[8];
+    std::snprintf(colour, sizeof colour, "#%02x%02x%02x", c.r, c.g, c.b);
+    reasons.push_back({{"name", to_string(r)}, {"colour", colour}, {"environmental", is_environmental(r)}});
+  }
+  out["reasons"] = reasons;
+  const auto truth = ground_truth(*scene, sample);
+  if (truth) {
+    json x = json::array(), y = json::array();
+    for (const Vec2& p : *truth) {
+      x.push_back(r3(p.x()));
+      y.push_back(r3(p.y()));
+    }
+    out["ground_truth"] = {{"x", x}, {"y", y}};
+  } else {
+    out["ground_truth"] = nullptr;
+  }
+  double evaluator_ms = 0.0;
+  const PredictSettings predict_settings = PredictSettings::from(request.params);
+  const auto prediction = impl_->run_model(*scene, sample, set, predict_settings, evaluator_ms);
+  out["prediction"] = nullptr;
+  out["metrics"] = nullptr;
+  if (prediction) {
+    json trajectories = json::array();
+    for (std::size_t rank = 0; rank < prediction->trajectories.size(); ++rank) {
+      const auto& t = prediction->trajectories[rank];
+      json x = json::array(), y = json::array();
+      for (const auto& st : t.candidate.states) {
+        x.push_back(r3(st.position.x()));
+        y.push_back(r3(st.position.y()));
+      }
+      trajectories.push_back({{"rank", rank + 1}, {"candidate_index", t.candidate_index}, {"score", t.score},
+                              {"probability", t.probability}, {"x", x}, {"y", y}});
+    }
+    json scores = json::array();
+    for (double s : prediction->scores) scores.push_back(std::round(s * 1e7) / 1e7);
+    out["prediction"] = {{"k", prediction->trajectories.size()}, {"nms_threshold_m", prediction->nms_threshold_m},
+                         {"evaluator_ms", r3(evaluator_ms)}, {"trajectories", trajectories}, {"scores", scores}};
+    if (truth && !prediction->trajectories.empty()) {
+      try {
+        const Forecast forecast = forecast_of(*prediction);
+        out["metrics"] = {{"k1", metrics_json(forecast_metrics(forecast, *truth, 1, metric_settings))},
+                          {"k6", metrics_json(forecast_metrics(forecast, *truth, 6, metric_settings))},
+                          {"miss_threshold_m", metric_settings.miss_threshold_m}};
+      } catch (const MetricsError& e) {
+        out["metrics"] = {{"error", e.what()}};
+      }
+    }
+  }
+  out["timing_ms"]["evaluator"] = r3(evaluator_ms);
+  std::string text = out.dump();
+  text.pop_back();
+  text += ",\"feasible_candidates\":";
+  text += candidates_text(set.feasible, detail != io::StateDetail::None);
+  text += ",\"rejected_candidates\":";
+  text += candidates_text(set.rejected, detail == io::StateDetail::All);
+  // Measured up to here, so the figure covers the whole answer; spliced in as the last key.
+  char timing[64];
+  std::snprintf(timing, sizeof timing, ",\"server_ms\":%.3f}", ms_since(start));
+  text += timing;
+  auto document = std::make_shared<const std::string>(std::move(text));
+  impl_->predictions.insert(request.cache_key, document);
+  return document;
+}
+
+FigureRequest Workbench::parse_figure(const QueryParams& query, FigureFormat format) const {
+  FigureRequest request{format, "", std::nullopt, std::nullopt, impl_->defaults, {}, 1024, 1024,
+                        std::nullopt, std::nullopt, true, render::kDefaultPngLevel, ""};
+  static const std::vector<std::string> known = {"scene", "target", "t0", "layers", "size", "view", "mpp",
+                                                 "no-legend", "png-level", "param", "setting"};
+  for (const auto& [key, value] : query)
+    if (std::find(known.begin(), known.end(), key) == known.end() && key.rfind("p.", 0) != 0)
+      throw ApiError(400, "unknown query parameter '" + key + "' (the options of `prime render`, or p.NAME=VALUE)", key);
+  const auto scene = query_value(query, "scene");
+  if (!scene) throw ApiError(400, "scene is required", "scene");
+  request.scene = *scene;
+  impl_->entry(request.scene, "scene");
+  request.target = query_value(query, "target");
+  if (const auto t0 = query_value(query, "t0")) request.t0 = parse_count(*t0, "t0", 1u << 30);
+  if (const auto setting = query_value(query, "setting")) {
+    if (*setting != "av1" && *setting != "av2") throw ApiError(400, "setting must be av1 or av2", "setting");
+    const SampleSettings preset = SampleSettings::preset(*setting);
+    set_param(request.params, "sample.history_s", preset.history_s, "setting");
+    set_param(request.params, "sample.future_s", preset.future_s, "setting");
+  }
+  apply_query_params(query, request.params);
+  request.layers = figures::default_layers();
+  if (impl_->options.model) request.layers.push_back("selected");
+  if (const auto layers = query_value(query, "layers")) {
+    try {
+      request.layers = figures::parse_layer_list(*layers);
+    } catch (const std::invalid_argument& e) {
+      throw ApiError(400, e.what(), "layers");
+    }
+    if (!impl_->options.model && std::find(request.layers.begin(), request.layers.end(), "selected") != request.layers.end())
+      throw ApiError(409, "layer 'selected' needs the learned evaluator, and no model is loaded", "layers");
+  }
+  if (const auto size = query_value(query, "size")) {
+    const auto x = size->find('x');
+    if (x == std::string::npos) throw ApiError(400, "size expects WxH, e.g. 1024x768", "size");
+    request.width_px = static_cast<int>(parse_count(size->substr(0, x), "size", 4096));
+    request.height_px = static_cast<int>(parse_count(size->substr(x + 1), "size", 4096));
+    if (request.width_px < 1 || request.height_px < 1) throw ApiError(400, "size: each side must lie in 1..4096", "size");
+  }
+  if (const auto view = query_value(query, "view"); view && *view != "auto") {
+    std::vector<double> parts;
+    for (std::size_t p = 0; p <= view->size();) {
+      std::size_t q = view->find(',', p);
+      if (q == std::string::npos) q = view->size();
+      parts.push_back(parse_number(view->substr(p, q - p), "view"));
+      p = q + 1;
+    }
+    if (parts.size() != 3 || !(parts[2] > 0.0)) throw ApiError(400, "view expects auto or cx,cy,w with w > 0", "view");
+    request.view = parts;
+  }
+  if (const auto mpp = query_value(query, "mpp")) {
+    request.metres_per_pixel = parse_number(*mpp, "mpp");
+    if (!(*request.metres_per_pixel > 0.0)) throw ApiError(400, "mpp must be positive", "mpp");
+  }
+  if (const auto legend = query_value(query, "no-legend")) request.legend = *legend == "0" || *legend == "false";
+  if (const auto level = query_value(query, "png-level")) request.png_level = static_cast<int>(parse_count(*level, "png-level", 9));
+  std::string layers_key;
+  for (const auto& l : request.layers) layers_key += l + ",";
+  char view_key[96] = "auto";
+  if (request.view) std::snprintf(view_key, sizeof view_key, "%.6g,%.6g,%.6g", (*request.view)[0], (*request.view)[1], (*request.view)[2]);
+  request.cache_key = std::string(format == FigureFormat::Svg ? "svg" : "png") + "|" + request.scene + "|" +
+                      request.target.value_or("") + "|" + (request.t0 ? std::to_string(*request.t0) : "-") + "|" +
+                      layers_key + "|" + std::to_string(request.width_px) + "x" + std::to_string(request.height_px) +
+                      "|" + view_key + "|" + std::to_string(request.metres_per_pixel.value_or(0)) + "|" +
+                      std::to_string(request.legend) + std::to_string(request.png_level) + "|" + params_key(request.params);
+  return request;
+}
+
+std::shared_ptr<const Payload> Workbench::cached_figure(const FigureRequest& request) {
+  return impl_->figures.find(request.cache_key);
+}
+
+std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker) {
+  if (auto hit = impl_->figures.find(request.cache_key)) return hit;
+  const auto scene = impl_->scene(request.scene);
+  const PredictionSample sample = choose_sample(*scene, SampleSettings::from(request.params), request.target, request.t0);
+  figures::FigureOptions options;
+  options.layers = request.layers;
+  options.width_px = request.width_px;
+  options.height_px = request.height_px;
+  if (request.view) options.view = figures::ExplicitView{Vec2((*request.view)[0], (*request.view)[1]), (*request.view)[2]};
+  options.metres_per_pixel = request.metres_per_pixel;
+  options.legend = request.legend;
+  options.title = scene->id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0);
+  const auto wants = [&](const char* layer) {
+    return std::find(request.layers.begin(), request.layers.end(), layer) != request.layers.end();
+  };
+  const bool wants_selected = wants("selected");
+  std::optional<CandidateSet> set;
+  if (wants("paths") || wants("candidates") || wants("rejected") || wants_selected)
+    set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
+  std::vector<figures::SelectedTrajectory> selected;
+  if (wants_selected && set) {
+    double ms = 0.0;
+    if (const auto prediction = impl_->run_model(*scene, sample, *set, PredictSettings::from(request.params), ms)) {
+      for (const auto& t : prediction->trajectories) {
+        figures::SelectedTrajectory s;
+        for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
+        s.probability = t.probability;
+        selected.push_back(std::move(s));
+      }
+    }
+  }
+  render::Figure figure;
+  try {
+    figure = figures::build_figure(*scene, sample, set ? &*set : nullptr, selected, options);
+  } catch (const std::invalid_argument& e) {
+    throw ApiError(400, e.what(), "layers");
+  }
+  auto payload = std::make_shared<Payload>();
+  if (request.format == FigureFormat::Svg) {
+    payload->body = render::render_svg(figure);
+    payload->content_type = "image/svg+xml";
+  } else {
+    auto& renderer = impl_->renderers[worker % impl_->renderers.size()];
+    if (!renderer) renderer = std::make_unique<render::PngRenderer>();
+    const std::vector<std::uint8_t> png = renderer->render_png(figure, request.png_level);
+    payload->body.assign(reinterpret_cast<const char*>(png.data()), png.size());
+    payload->content_type = "image/png";
+  }
+  std::shared_ptr<const Payload> result = std::move(payload);
+  impl_->figures.insert(request.cache_key, result);
+  return result;
+}
+
+json Workbench::start_failures(const QueryParams& query) {
+  const std::string metric = query_value(query, "metric").value_or("minFDE6");
+  const auto choice = std::find_if(metric_choices().begin(), metric_choices().end(),
+                                   [&](const MetricChoice& c) { return c.name == metric; });
+  if (choice == metric_choices().end()) {
+    std::string names;
+    for (const auto& c : metric_choices()) names += (names.empty() ? "" : ", ") + c.name;
+    throw ApiError(400, "unknown metric '" + metric + "' (known: " + names + ")", "metric");
+  }
+  if (choice->k > 0 && !impl_->options.model)
+    throw ApiError(409, metric + " needs the learned evaluator and no model is loaded; oracleFDE and oracleADE work without one",
+                   "metric");
+  const double threshold = query_value(query, "threshold") ? parse_number(*query_value(query, "threshold"), "threshold") : 2.0;
+  if (threshold < 0.0) throw ApiError(400, "threshold must be non-negative", "threshold");
+  ParamSet params = impl_->defaults;
+  apply_query_params(query, params);
+  char threshold_text[32];
+  std::snprintf(threshold_text, sizeof threshold_text, "%.17g", threshold);
+  const std::string key = metric + "|" + threshold_text + "|" + params_key(params);
+
+  std::lock_guard lock(impl_->jobs_mutex);
+  for (const auto& [id, job] : impl_->jobs) {
+    std::lock_guard job_lock(job->mutex);
+    if (job->key == key && (job->state == "running" || job->state == "done"))
+      return {{"job", id}, {"reused", true}, {"state", job->state}};
+  }
+  if (impl_->jobs.size() >= impl_->options.max_jobs) {
+    // Evict the oldest finished job; when all of them still run the server is busy.
+    auto victim = std::find_if(impl_->job_order.begin(), impl_->job_order.end(),
+                               [&](const std::string& id) { return impl_->jobs[id]->finished.load(); });
+    if (victim == impl_->job_order.end()) throw ApiError(503, "every failure-job slot is busy; retry later", "metric");
+    impl_->jobs.erase(*victim);
+    impl_->job_order.erase(victim);
+  }
+  auto job = std::make_shared<FailureJob>();
+  job->id = "job-" + std::to_string(impl_->next_job++);
+  job->key = key;
+  job->metric = metric;
+  job->threshold = threshold;
+  job->scenes_total = impl_->index.scenes.size();
+  impl_->jobs[job->id] = job;
+  impl_->job_order.push_back(job->id);
+  // Finished threads are joined lazily here, so the list stays as long as the running jobs.
+  std::erase_if(impl_->job_threads, [](const auto& entry) { return entry.first->finished.load(); });
+  impl_->job_threads.emplace_back(
+      job, std::jthread([impl = impl_.get(), job, params](std::stop_token stop) { impl->run_job(job, params, stop); }));
+  return {{"job", job->id}, {"reused", false}, {"state", "running"}};
+}
+
+void Workbench::Impl::run_job(const std::shared_ptr<FailureJob>& job, ParamSet params, std::stop_token stop) {
+  const auto choice = *std::find_if(metric_choices().begin(), metric_choices().end(),
+                                    [&](const MetricChoice& c) { return c.name == job->metric; });
+  const SampleSettings sample_settings = SampleSettings::from(params);
+  const GeneratorSettings generator_settings = GeneratorSettings::from(params);
+  const MetricSettings metric_settings = MetricSettings::from(params);
+  const PredictSettings predict_settings = PredictSettings::from(params);
+  try {
+    for (const auto& entry : index.scenes) {
+      if (stop.stop_requested()) {
+        std::lock_guard lock(job->mutex);
+        job->state = "cancelled";
+        break;
+      }
+      std::optional<Scene> scene;
+      try {
+        scene = io::load_scene(entry);
+      } catch (const std::exception&) {
+        ++job->scenes_done;
+        continue;
+      }
+      for (const auto& sample : select_samples(*scene, sample_settings).samples) {
+        if (stop.stop_requested()) break;
+        const CandidateSet set = generate_candidates(*scene, sample, generator_settings);
+        std::optional<double> value;
+        if (choice.k == 0) {
+          if (const auto o = oracle(set, *scene, sample, metric_settings.miss_threshold_m))
+            value = choice.kind == MetricChoice::Ade ? o->ade : choice.kind == MetricChoice::Fde ? o->fde : (o->miss ? 1.0 : 0.0);
+        } else if (const auto truth = ground_truth(*scene, sample)) {
+          double ms = 0.0;
+          if (const auto p = run_model(*scene, sample, set, predict_settings, ms); p && !p->trajectories.empty()) {
+            try {
+              const SampleMetrics m = forecast_metrics(forecast_of(*p), *truth, choice.k, metric_settings);
+              value = choice.kind == MetricChoice::Ade ? m.min_ade : choice.kind == MetricChoice::Fde ? m.min_fde : (m.miss ? 1.0 : 0.0);
+            } catch (const MetricsError&) {
+            }
+          }
+        }
+        std::lock_guard lock(job->mutex);
+        if (value) job->rows.push_back({scene->id, sample.target_id, sample.t0, *value, set.feasible.size()});
+        else ++job->skipped;
+        ++job->samples_done;
+      }
+      ++job->scenes_done;
+    }
+    std::lock_guard lock(job->mutex);
+    if (job->state == "running") job->state = "done";
+  } catch (const std::exception& e) {
+    std::lock_guard lock(job->mutex);
+    job->state = "failed";
+    job->error = e.what();
+  }
+  std::lock_guard lock(job->mutex);
+  std::stable_sort(job->rows.begin(), job->rows.end(), [](const FailureRow& a, const FailureRow& b) { return a.value > b.value; });
+  job->elapsed_ms = ms_since(job->started);
+  job->finished = true;
+}
+
+json Workbench::job(const std::string& id) const {
+  std::shared_ptr<FailureJob> job;
+  {
+    std::lock_guard lock(impl_->jobs_mutex);
+    const auto it = impl_->jobs.find(id);
+    if (it == impl_->jobs.end()) throw ApiError(404, "no job '" + id + "'", "id");
+    job = it->second;
+  }
+  std::lock_guard lock(job->mutex);
+  json out{{"job", job->id},
+           {"metric", job->metric},
+           {"threshold", job->threshold},
+           {"state", job->state},
+           {"progress",
+            {{"scenes_done", job->scenes_done.load()}, {"scenes_total", job->scenes_total},
+             {"samples_done", job->samples_done.load()},
+             {"fraction", job->scenes_total ? static_cast<double>(job->scenes_done.load()) / job->scenes_total : 1.0}}}};
+  if (!job->error.empty()) out["error"] = job->error;
+  if (job->finished) {
+    constexpr std::size_t kMaxRows = 200;  // the worst ones are what a person looks at
+    json worst = json::array();
+    std::size_t above = 0;
+    double sum = 0.0;
+    for (const auto& row : job->rows) {
+      sum += row.value;
+      if (row.value < job->threshold) continue;
+      ++above;
+      if (worst.size() < kMaxRows)
+        worst.push_back({{"scene", row.scene}, {"target", row.target}, {"t0", row.t0}, {"value", r3(row.value)},
+                         {"feasible", row.feasible}});
+    }
+    out["summary"] = {{"samples", job->rows.size()}, {"skipped", job->skipped}, {"above_threshold", above},
+                      {"mean", job->rows.empty() ? 0.0 : r3(sum / static_cast<double>(job->rows.size()))},
+                      {"elapsed_ms", r3(job->elapsed_ms)}};
+    out["worst"] = worst;
+  }
+  return out;
+}
+
+}  // namespace prime::web

@@ -1,0 +1,114 @@
+#pragma once
+// The web API's engine side: every route's work and its JSON, without HTTP. It holds the
+// dataset index, the bounded caches, the optional learned evaluator and the background
+// failure jobs. Requests are validated into plain structs first (cheap, on the HTTP
+// thread) and run later (on a worker of the bounded queue); every bad input throws
+// ApiError with the status and the field at fault.
+//
+// This header stays free of Eigen and the engine's geometry, so the translation unit that
+// includes httplib.h (whose <resolv.h> breaks Eigen) can include it.
+#include "params/param_spec.h"
+#include "web/api_error.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace prime {
+class Evaluator;
+}
+
+namespace prime::web {
+
+struct WorkbenchOptions {
+  std::string data_root = "samples";
+  std::shared_ptr<const Evaluator> model;  // null: candidates only, no scores
+  std::string model_path;                  // shown in answers
+  std::string model_message;               // why there is no model, when there is none
+  std::size_t scene_cache = 16;            // loaded scenes kept
+  std::size_t result_cache = 128;          // predict answers and figures kept
+  std::size_t render_workers = 2;          // one PNG context per worker index
+  std::size_t max_jobs = 8;                // failure jobs kept (finished ones are evicted first)
+};
+
+// Query parameters as the HTTP layer decoded them; a name may repeat ("param").
+using QueryParams = std::multimap<std::string, std::string>;
+
+enum class StateDetailRequest { None, Feasible, All };
+
+struct PredictRequest {
+  std::string scene;
+  std::optional<std::string> target;
+  std::optional<std::size_t> t0;
+  ParamSet params;
+  StateDetailRequest states = StateDetailRequest::All;
+  std::string cache_key;
+};
+
+enum class FigureFormat { Svg, Png };
+
+struct FigureRequest {
+  FigureFormat format = FigureFormat::Svg;
+  std::string scene;
+  std::optional<std::string> target;
+  std::optional<std::size_t> t0;
+  ParamSet params;
+  std::vector<std::string> layers;
+  int width_px = 1024, height_px = 1024;
+  std::optional<std::vector<double>> view;  // centre x, centre y, width in metres
+  std::optional<double> metres_per_pixel;
+  bool legend = true;
+  int png_level = 1;
+  std::string cache_key;
+};
+
+struct Payload {
+  std::string body;
+  std::string content_type;
+};
+
+class Workbench {
+ public:
+  // Indexes the dataset (scenes are loaded on first use). Throws std::runtime_error when
+  // the folder holds no scene.
+  explicit Workbench(WorkbenchOptions options);
+  ~Workbench();
+  Workbench(const Workbench&) = delete;
+  Workbench& operator=(const Workbench&) = delete;
+
+  nlohmann::json health() const;
+  const std::string& params_json() const;  // every declared tunable, built once
+  // offset/limit/filter as given in the query (validated here).
+  nlohmann::json scenes(const QueryParams& query);
+  std::shared_ptr<const std::string> scene_json(const std::string& id);
+
+  PredictRequest parse_predict(const std::string& body) const;
+  std::shared_ptr<const std::string> cached_prediction(const PredictRequest& request);
+  std::shared_ptr<const std::string> predict(const PredictRequest& request);
+
+  FigureRequest parse_figure(const QueryParams& query, FigureFormat format) const;
+  std::shared_ptr<const Payload> cached_figure(const FigureRequest& request);
+  // worker: the index of the queue worker running this (its own PNG context).
+  std::shared_ptr<const Payload> figure(const FigureRequest& request, std::size_t worker);
+
+  // Starts the job for (metric, threshold, parameters) or returns the one already there.
+  nlohmann::json start_failures(const QueryParams& query);
+  nlohmann::json job(const std::string& id) const;
+
+  // Cancels the background jobs and waits for them.
+  void stop();
+
+  bool has_model() const;
+  std::size_t scene_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace prime::web
