@@ -1,6 +1,9 @@
 // prime render: one sample as a paper-style figure (PNG or SVG), or several samples as a
 // captioned grid. Runs the generator when a candidate layer is asked for.
 #include "commands.h"
+#include "evaluator/evaluator.h"
+#include "evaluator/settings.h"
+#include "model_args.h"
 #include "generator/candidates.h"
 #include "param_args.h"
 #include "renderer/figure_builder.h"
@@ -103,16 +106,24 @@ bool needs_candidates(const std::vector<std::string>& layers) {
   return false;
 }
 
-// Where the learned evaluator's K selected trajectories will come from. Until it exists,
-// asking for them is a usage error, so scripts fail loudly instead of drawing less.
-std::vector<figures::SelectedTrajectory> selected_trajectories(const ParsedArgs& args,
-                                                               const std::vector<std::string>& layers) {
-  const bool wants_selected = std::find(layers.begin(), layers.end(), "selected") != layers.end();
-  if (args.has("model") || wants_selected)
-    throw UsageError(std::string(args.has("model") ? "--model" : "--layers selected") +
-                     ": the learned evaluator is not available yet, so there are no selected trajectories to draw; "
-                     "leave out --model and the selected layer");
-  return {};
+bool wants_selected(const std::vector<std::string>& layers) {
+  return std::find(layers.begin(), layers.end(), "selected") != layers.end();
+}
+
+// The evaluator's K choices as the figure builder draws them.
+std::vector<figures::SelectedTrajectory> selected_trajectories(const Evaluator& model, const Scene& scene,
+                                                               const PredictionSample& sample, const CandidateSet& set,
+                                                               const ParamSet& params) {
+  std::vector<figures::SelectedTrajectory> selected;
+  if (set.feasible.empty()) return selected;
+  const Prediction p = model.predict(scene, sample, set, PredictSettings::from(params));
+  for (const auto& t : p.trajectories) {
+    figures::SelectedTrajectory s;
+    for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
+    s.probability = t.probability;
+    selected.push_back(std::move(s));
+  }
+  return selected;
 }
 
 struct Tile {
@@ -121,19 +132,20 @@ struct Tile {
 };
 
 Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
-                const ParamSet& params, const figures::FigureOptions& base, bool single) {
+                const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
   const Scene scene = io::load_scene(find_scene(index, scene_id));
   const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
                                                 single ? args.get("t0") : std::nullopt);
   figures::FigureOptions options = base;
   options.title = single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
-  const std::vector<figures::SelectedTrajectory> selected = selected_trajectories(args, options.layers);
-  if (needs_candidates(options.layers)) {
+  if (needs_candidates(options.layers) || model) {
     const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
     if (!set.failure.empty()) std::cerr << "warning: " << scene.id << ": no candidates: " << set.failure << "\n";
+    const auto selected = model ? selected_trajectories(*model, scene, sample, set, params)
+                                : std::vector<figures::SelectedTrajectory>{};
     return {figures::build_figure(scene, sample, &set, selected, options), scene.id};
   }
-  return {figures::build_figure(scene, sample, nullptr, selected, options), scene.id};
+  return {figures::build_figure(scene, sample, nullptr, {}, options), scene.id};
 }
 
 void write_bytes(const std::string& path, const char* data, std::size_t size) {
@@ -175,13 +187,19 @@ int render(const ParsedArgs& args) {
                      std::to_string(size.first) + "x" + std::to_string(size.second) + " exceeds " +
                      std::to_string(render::kMaxFigureSidePx) + " px on a side");
   const figures::FigureOptions options = figure_options(args, size);
-  selected_trajectories(args, options.layers);  // refuse before loading anything
+  // The evaluator is loaded when its layer is drawn or a model is named; a missing or
+  // incompatible model file fails here, before any scene is loaded.
+  std::optional<Evaluator> model;
+  if (args.has("model") || wants_selected(options.layers)) {
+    start_torch_program(args);
+    model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
+  }
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   std::vector<render::Figure> figures;
   std::size_t primitives = 0;
   for (const auto& id : scene_ids) {
-    Tile tile = build_tile(index, id, args, params, options, !grid);
+    Tile tile = build_tile(index, id, args, params, options, !grid, model ? &*model : nullptr);
     primitives += tile.figure.primitive_count();
     figures.push_back(std::move(tile.figure));
   }
@@ -226,7 +244,8 @@ std::vector<CommandSpec> render_commands() {
                         {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},
                         {"no-legend", "", "leave out the legend"},
-                        {"model", "FILE", "learned evaluator for the selected layer (not available yet)"}}),
+                        {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},
+                        {"threads", "N", "torch threads for the evaluator (default 1)"}}),
            render}};
 }
 

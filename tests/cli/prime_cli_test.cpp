@@ -202,3 +202,27 @@ TEST(PrimeCliGenerate, StatsJsonHasTheCoverageReport) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PrimeCliRender, SelectedLayerDrawsTheShippedModelsKChoices) {
+  const fs::path out = scratch_dir("cli_render_selected") / "selected.svg";
+  const CliRun r = run_prime("render --data " + std::string(PRIME_SOURCE_DIR) +
+                             "/samples --scene 0088dc2c-9217-4079-8268-11b446dfdc5f --layers map,gt,selected --out " +
+                             out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string svg = read_file(out);
+  EXPECT_NE(svg.find("data-layer=\"selected\""), std::string::npos);
+  std::size_t selected = 0;
+  for (std::size_t at = svg.find("data-kind=\"selected\""); at != std::string::npos;
+       at = svg.find("data-kind=\"selected\"", at + 1))
+    ++selected;
+  EXPECT_EQ(selected, 6u);  // K = 6 by default
+  const CliRun missing = run_prime("render --data " + std::string(PRIME_SOURCE_DIR) +
+                                   "/samples --scene 0088dc2c-9217-4079-8268-11b446dfdc5f --model /nonexistent.pt --out " +
+                                   out.string());
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.err.find("/nonexistent.pt"), std::string::npos) << missing.err;
+}
+
+}  // namespace
