@@ -84,6 +84,7 @@ function updateDownloads() {
 const view = new SceneView($('view'), {
   onPickAgent: (id) => { if (id !== state.target) { state.target = id; state.t0 = clampT0(state.t0); writeHash(); fillTargets(); runPredict(); } },
   onPickCandidate: (selection) => { view.select(selection); showInspector(selection); selectTab('inspector'); },
+  onHoverCandidate: (selection) => showInspector(selection),
   onViewChange: (v) => { state.view = v; writeHash(); },
 });
 

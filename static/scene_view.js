@@ -1,6 +1,6 @@
 // The scene view: map, agents, the target's history and ground truth, reference paths and
 // candidates drawn into an inline SVG in world coordinates (metres, y up), with wheel zoom
-// around the cursor, drag to pan, and click picking of agents and candidates.
+// around the cursor, drag to pan, click picking of agents and candidates, hover to inspect.
 const NS = 'http://www.w3.org/2000/svg';
 
 export const LAYERS = [
@@ -245,8 +245,14 @@ export class SceneView {
       }
       if (best) { this.handlers.onPickAgent(best.id); return; }
     }
+    const best = this.candidateAt(q, tolerance);
+    if (best) this.handlers.onPickCandidate(best);
+  }
+
+  // The visible candidate passing nearest to q (within tolerance metres), or null.
+  candidateAt(q, tolerance) {
     const p = this.prediction;
-    if (!p) return;
+    if (!p) return null;
     let best = null, bestD = tolerance;
     const scan = (list, kind) => list.forEach((c, index) => {
       if (!c.states) return;
@@ -258,7 +264,20 @@ export class SceneView {
     });
     if (this.visible.has('candidates')) scan(p.feasible_candidates, 'feasible');
     if (this.visible.has('rejected')) scan(p.rejected_candidates, 'rejected');
-    if (best) this.handlers.onPickCandidate(best);
+    return best;
+  }
+
+  // Hovering shows a candidate in the inspector without selecting it; one scan per frame.
+  hover(clientX, clientY) {
+    if (this.hoverPending || !this.scene || !this.view || !this.handlers.onHoverCandidate) return;
+    this.hoverPending = true;
+    requestAnimationFrame(() => {
+      this.hoverPending = false;
+      const best = this.candidateAt(this.toWorld(clientX, clientY), 6 * this.metresPerPixel());
+      const key = best ? best.kind + ':' + best.index : '';
+      if (best && key !== this.hoveredKey) this.handlers.onHoverCandidate(best);
+      this.hoveredKey = key;
+    });
   }
 
   installInteraction() {
@@ -269,7 +288,7 @@ export class SceneView {
       this.svg.setPointerCapture(e.pointerId);
     });
     this.svg.addEventListener('pointermove', (e) => {
-      if (!drag) return;
+      if (!drag) { this.hover(e.clientX, e.clientY); return; }
       const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
       if (Math.abs(dx) + Math.abs(dy) > 3) { drag.moved = true; this.svg.classList.add('dragging'); }
       if (!drag.moved) return;
