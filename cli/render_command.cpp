@@ -5,6 +5,8 @@
 #include "evaluator/settings.h"
 #include "model_args.h"
 #include "generator/candidates.h"
+#include "generator/coverage.h"
+#include "metrics/forecast_metrics.h"
 #include "param_args.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
@@ -131,13 +133,10 @@ struct Tile {
   std::string scene_id;
 };
 
-Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
-                const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
-  const Scene scene = io::load_scene(find_scene(index, scene_id));
-  const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
-                                                single ? args.get("t0") : std::nullopt);
+Tile tile_for(const Scene& scene, const PredictionSample& sample, const ParamSet& params,
+              const figures::FigureOptions& base, const std::string& title, const Evaluator* model) {
   figures::FigureOptions options = base;
-  options.title = single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
+  options.title = title;
   if (needs_candidates(options.layers) || model) {
     const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
     if (!set.failure.empty()) std::cerr << "warning: " << scene.id << ": no candidates: " << set.failure << "\n";
@@ -146,6 +145,68 @@ Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, cons
     return {figures::build_figure(scene, sample, &set, selected, options), scene.id};
   }
   return {figures::build_figure(scene, sample, nullptr, {}, options), scene.id};
+}
+
+Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
+                const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
+  const Scene scene = io::load_scene(find_scene(index, scene_id));
+  const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
+                                                single ? args.get("t0") : std::nullopt);
+  const std::string title =
+      single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
+  return tile_for(scene, sample, params, base, title, model);
+}
+
+// The paper's failure-case figure: every sample of the dataset is predicted, those whose
+// minFDE6 exceeds the miss threshold are sorted worst first, and the first `count` become
+// tiles captioned with scene id and minFDE6.
+std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& params, const figures::FigureOptions& base,
+                                const Evaluator& model, std::size_t count, std::size_t limit) {
+  struct Failure {
+    double fde;
+    std::size_t scene;
+    PredictionSample sample;
+  };
+  const SampleSettings sample_settings = SampleSettings::from(params);
+  const GeneratorSettings generator = GeneratorSettings::from(params);
+  const PredictSettings predict = PredictSettings::from(params);
+  const MetricSettings metrics = MetricSettings::from(params);
+  std::vector<Scene> scenes;
+  std::vector<Failure> failures;
+  std::size_t seen = 0;
+  for (const auto& entry : index.scenes) {
+    if (seen >= limit) break;
+    scenes.push_back(io::load_scene(entry));
+    const Scene& scene = scenes.back();
+    for (const auto& sample : select_samples(scene, sample_settings).samples) {
+      if (seen++ >= limit) break;
+      const CandidateSet set = generate_candidates(scene, sample, generator);
+      if (set.feasible.empty()) continue;
+      const Track& target = *scene.find_track(sample.target_id);
+      Polyline gt;
+      Forecast forecast;
+      for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) gt.push_back(target.position[k]);
+      for (const auto& t : model.predict(scene, sample, set, predict).trajectories) {
+        Polyline line;
+        for (std::size_t k = 1; k <= sample.future_steps; ++k)
+          line.push_back(position_at(t.candidate, scene.dt * static_cast<double>(k)));
+        forecast.trajectories.push_back(std::move(line));
+        forecast.probabilities.push_back(t.probability);
+      }
+      const SampleMetrics m = forecast_metrics(forecast, gt, predict.k, metrics);
+      if (m.miss) failures.push_back({m.min_fde, scenes.size() - 1, sample});
+    }
+    std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";
+  }
+  std::stable_sort(failures.begin(), failures.end(), [](const Failure& a, const Failure& b) { return a.fde > b.fde; });
+  if (failures.size() > count) failures.resize(count);
+  std::vector<Tile> tiles;
+  for (const Failure& f : failures) {
+    char caption[64];
+    std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
+    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, scenes[f.scene].id + caption, &model));
+  }
+  return tiles;
 }
 
 void write_bytes(const std::string& path, const char* data, std::size_t size) {
@@ -170,13 +231,15 @@ int render(const ParsedArgs& args) {
     if (args.has("scene") || args.has("target") || args.has("t0"))
       throw UsageError("--grid draws each scene's default sample: give --scenes a,b,c instead of --scene/--target/--t0");
     std::tie(columns, rows) = parse_extent(args.require("grid"), "--grid", 16);
-    scene_ids = split(args.require("scenes"), ',');
-    if (scene_ids.empty()) throw UsageError("--scenes names no scene");
+    if (args.has("failures") == args.has("scenes")) throw UsageError("--grid needs either --scenes a,b,c or --failures");
+    if (!args.has("failures")) scene_ids = split(args.require("scenes"), ',');
+    if (!args.has("failures") && scene_ids.empty()) throw UsageError("--scenes names no scene");
     if (scene_ids.size() > static_cast<std::size_t>(columns * rows))
       throw UsageError("--scenes names " + std::to_string(scene_ids.size()) + " scenes for a " + args.require("grid") +
                        " grid of " + std::to_string(columns * rows) + " tiles");
   } else {
-    if (args.has("scenes")) throw UsageError("--scenes goes with --grid; for one figure give --scene");
+    if (args.has("scenes") || args.has("failures"))
+      throw UsageError("--scenes and --failures go with --grid; for one figure give --scene");
     scene_ids = {args.require("scene")};
   }
   const auto size = parse_extent(args.get("size").value_or(grid ? "512x512" : "1024x1024"), "--size",
@@ -186,20 +249,28 @@ int render(const ParsedArgs& args) {
     throw UsageError("--grid " + std::to_string(columns) + "x" + std::to_string(rows) + " of --size " +
                      std::to_string(size.first) + "x" + std::to_string(size.second) + " exceeds " +
                      std::to_string(render::kMaxFigureSidePx) + " px on a side");
-  const figures::FigureOptions options = figure_options(args, size);
+  figures::FigureOptions options = figure_options(args, size);
   // The evaluator is loaded when its layer is drawn or a model is named; a missing or
   // incompatible model file fails here, before any scene is loaded.
   std::optional<Evaluator> model;
-  if (args.has("model") || wants_selected(options.layers)) {
+  if (args.has("model") || wants_selected(options.layers) || args.has("failures")) {
     start_torch_program(args);
     model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
+    // With a model and no explicit layer list, its K choices are drawn too.
+    if (!args.has("layers") && !wants_selected(options.layers)) options.layers.push_back("selected");
   }
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   std::vector<render::Figure> figures;
   std::size_t primitives = 0;
-  for (const auto& id : scene_ids) {
-    Tile tile = build_tile(index, id, args, params, options, !grid, model ? &*model : nullptr);
+  std::vector<Tile> tiles;
+  if (args.has("failures")) {
+    const std::size_t limit = args.get("limit") ? std::stoul(*args.get("limit")) : SIZE_MAX;
+    tiles = failure_tiles(index, params, options, *model, static_cast<std::size_t>(columns * rows), limit);
+    if (tiles.empty()) throw std::runtime_error("no sample misses (minFDE6 above the miss threshold): nothing to draw");
+  }
+  for (const auto& id : scene_ids) tiles.push_back(build_tile(index, id, args, params, options, !grid, model ? &*model : nullptr));
+  for (Tile& tile : tiles) {
     primitives += tile.figure.primitive_count();
     figures.push_back(std::move(tile.figure));
   }
@@ -216,7 +287,7 @@ int render(const ParsedArgs& args) {
   }
   if (grid) {
     width *= columns;
-    height *= static_cast<int>((scene_ids.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
+    height *= static_cast<int>((figures.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s (%dx%d, %zu figure%s, %zu primitives, %.0f ms)\n", out_path.c_str(), width, height,
@@ -242,6 +313,8 @@ std::vector<CommandSpec> render_commands() {
                         {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
                         {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
                         {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
+                        {"failures", "", "with --grid: the worst samples of the dataset (minFDE6 above the miss threshold), worst first"},
+                        {"limit", "N", "with --failures: scan at most N samples"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},
                         {"no-legend", "", "leave out the legend"},
                         {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},

@@ -226,3 +226,24 @@ TEST(PrimeCliRender, SelectedLayerDrawsTheShippedModelsKChoices) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PrimeCliRender, FailureGridShowsTheWorstSamplesWorstFirst) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const fs::path out = scratch_dir("cli_render_failures") / "failures.svg";
+  const CliRun r = run_prime("render --grid 3x1 --failures --limit 60 --size 300x300 --data " +
+                             (data / "commonroad").string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string svg = read_file(out);
+  std::vector<double> fdes;
+  for (std::size_t at = svg.find("minFDE6 "); at != std::string::npos; at = svg.find("minFDE6 ", at + 1))
+    fdes.push_back(std::stod(svg.substr(at + 8, 8)));
+  ASSERT_EQ(fdes.size(), 3u);
+  for (double f : fdes) EXPECT_GT(f, 2.0);  // every tile is a miss
+  EXPECT_GE(fdes[0], fdes[1]);
+  EXPECT_GE(fdes[1], fdes[2]);
+  EXPECT_EQ(run_prime("render --failures --data " + data.string() + " --out " + out.string()).status, 2);
+}
+
+}  // namespace
