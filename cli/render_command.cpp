@@ -1,5 +1,6 @@
 // prime render: one sample as a paper-style figure (PNG or SVG), or several samples as a
 // captioned grid. Runs the generator when a candidate layer is asked for.
+#include "baselines/baselines.h"
 #include "commands.h"
 #include "evaluator/evaluator.h"
 #include "evaluator/settings.h"
@@ -157,6 +158,49 @@ Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, cons
   return tile_for(scene, sample, params, base, title, model);
 }
 
+// Two views of one sample side by side: "modes" puts the candidate set beside the K
+// selected modes; "ranker" puts PRIME's K beside the lane-following ranker's K.
+std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& sample, const ParamSet& params,
+                                   const figures::FigureOptions& base, const Evaluator& model, const std::string& what) {
+  const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
+  const std::string head = scene.id + "  " + sample.target_id + "  ";
+  const auto prime_k = selected_trajectories(model, scene, sample, set, params);
+  auto without = [](std::vector<std::string> layers, const std::vector<std::string>& drop) {
+    for (const auto& d : drop) layers.erase(std::remove(layers.begin(), layers.end(), d), layers.end());
+    return layers;
+  };
+  figures::FigureOptions left = base, right = base;
+  std::vector<figures::SelectedTrajectory> left_k = prime_k, right_k;
+  if (what == "modes") {
+    left.layers = without(base.layers, {"selected"});
+    left.title = head + "candidate set";
+    right.layers = without(base.layers, {"candidates", "rejected", "paths"});
+    if (!wants_selected(right.layers)) right.layers.push_back("selected");
+    right.title = head + "PRIME, K selected";
+    right_k = prime_k;
+    left_k.clear();
+  } else if (what == "ranker") {
+    left.layers = without(base.layers, {"candidates", "rejected"});
+    right.layers = left.layers;
+    for (auto* o : {&left, &right})
+      if (!wants_selected(o->layers)) o->layers.push_back("selected");
+    left.title = head + "PRIME";
+    right.title = head + "lane-following ranker";
+    const PredictSettings predict = PredictSettings::from(params);
+    const RankedCandidates ranked = rank_by_lane_following(set, predict.k, predict.nms_threshold_m);
+    for (std::size_t i = 0; i < ranked.chosen.size(); ++i) {
+      figures::SelectedTrajectory t;
+      for (const auto& st : set.feasible[ranked.chosen[i]].states) t.positions.push_back(st.position);
+      t.probability = ranked.probabilities[i];
+      right_k.push_back(std::move(t));
+    }
+  } else {
+    throw UsageError("--compare expects modes or ranker, got '" + what + "'");
+  }
+  return {{figures::build_figure(scene, sample, &set, left_k, left), scene.id},
+          {figures::build_figure(scene, sample, &set, right_k, right), scene.id}};
+}
+
 // The paper's failure-case figure: every sample of the dataset is predicted, those whose
 // minFDE6 exceeds the miss threshold are sorted worst first, and the first `count` become
 // tiles captioned with scene id and minFDE6.
@@ -253,7 +297,8 @@ int render(const ParsedArgs& args) {
   // The evaluator is loaded when its layer is drawn or a model is named; a missing or
   // incompatible model file fails here, before any scene is loaded.
   std::optional<Evaluator> model;
-  if (args.has("model") || wants_selected(options.layers) || args.has("failures")) {
+  if (args.has("compare") && grid) throw UsageError("--compare draws one sample: leave out --grid");
+  if (args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare")) {
     start_torch_program(args);
     model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
     // With a model and no explicit layer list, its K choices are drawn too.
@@ -269,6 +314,13 @@ int render(const ParsedArgs& args) {
     tiles = failure_tiles(index, params, options, *model, static_cast<std::size_t>(columns * rows), limit);
     if (tiles.empty()) throw std::runtime_error("no sample misses (minFDE6 above the miss threshold): nothing to draw");
   }
+  if (args.has("compare")) {
+    const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
+    const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+    tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
+    scene_ids.clear();
+    columns = 2;
+  }
   for (const auto& id : scene_ids) tiles.push_back(build_tile(index, id, args, params, options, !grid, model ? &*model : nullptr));
   for (Tile& tile : tiles) {
     primitives += tile.figure.primitive_count();
@@ -277,15 +329,16 @@ int render(const ParsedArgs& args) {
 
   int width = size.first, height = size.second;
   if (format == OutputFormat::Svg) {
-    const std::string svg = grid ? render::render_svg_grid(figures, columns) : render::render_svg(figures[0]);
+    const std::string svg = figures.size() > 1 ? render::render_svg_grid(figures, columns) : render::render_svg(figures[0]);
     write_bytes(out_path, svg.data(), svg.size());
   } else {
     render::PngRenderer renderer;
-    const render::RgbaImage image = grid ? renderer.render_grid_rgba(figures, columns) : renderer.render_rgba(figures[0]);
+    const render::RgbaImage image =
+        figures.size() > 1 ? renderer.render_grid_rgba(figures, columns) : renderer.render_rgba(figures[0]);
     const std::vector<std::uint8_t> png = render::encode_png(image, level);
     write_bytes(out_path, reinterpret_cast<const char*>(png.data()), png.size());
   }
-  if (grid) {
+  if (figures.size() > 1) {
     width *= columns;
     height *= static_cast<int>((figures.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
   }
@@ -313,6 +366,7 @@ std::vector<CommandSpec> render_commands() {
                         {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
                         {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
                         {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
+                        {"compare", "modes|ranker", "one sample twice, side by side: candidate set vs selected modes, or PRIME vs the ranker"},
                         {"failures", "", "with --grid: the worst samples of the dataset (minFDE6 above the miss threshold), worst first"},
                         {"limit", "N", "with --failures: scan at most N samples"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},

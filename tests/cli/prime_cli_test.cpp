@@ -247,3 +247,24 @@ TEST(PrimeCliRender, FailureGridShowsTheWorstSamplesWorstFirst) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PrimeCliRender, CompareDrawsOneSampleTwiceSideBySide) {
+  const fs::path out = scratch_dir("cli_render_compare") / "compare.svg";
+  const std::string base = "render --data " + std::string(PRIME_SOURCE_DIR) +
+                           "/samples --scene 0088dc2c-9217-4079-8268-11b446dfdc5f --size 400x400 --out " + out.string();
+  CliRun r = run_prime(base + " --compare modes");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string svg = read_file(out);
+  EXPECT_NE(svg.find("candidate set"), std::string::npos);
+  EXPECT_NE(svg.find("PRIME, K selected"), std::string::npos);
+  EXPECT_NE(r.out.find("800x400"), std::string::npos) << r.out;
+  r = run_prime(base + " --compare ranker");
+  ASSERT_EQ(r.status, 0) << r.err;
+  svg = read_file(out);
+  EXPECT_NE(svg.find("lane-following ranker"), std::string::npos);
+  EXPECT_EQ(run_prime(base + " --compare nonsense").status, 2);
+}
+
+}  // namespace
