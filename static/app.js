@@ -303,6 +303,7 @@ async function runPredict({ fit = false } = {}) {
     showReasons(result);
     showMetrics(result);
     buildLegend();
+    if (pinned) updateCompare(result).catch(showError);
     $('inspector').replaceChildren();
     $('inspector-empty').hidden = false;
     writeHash();
@@ -312,6 +313,71 @@ async function runPredict({ fit = false } = {}) {
     if (serial === predictSerial) $('busy').hidden = true;
   }
 }
+
+// Compare mode: A is a pinned parameter set, B the current one, on the same sample.
+let pinned = null;  // { params, result }
+const compareView = new SceneView($('compare-view'), {
+  onPickAgent: () => {}, onPickCandidate: () => {}, onViewChange: () => {},
+});
+
+async function updateCompare(b) {
+  if (!pinned) return;
+  const sample = `${b.scene}|${b.target}|${b.t0}`;
+  if (pinned.sample !== sample) {
+    // The sample moved: run A's parameters on the new sample too.
+    const body = { scene: b.scene, target: b.target, t0: b.t0, params: pinned.params };
+    pinned.result = await postJson('/api/predict', body);
+    pinned.sample = sample;
+  }
+  const a = pinned.result;
+  compareView.setScene(sceneDoc);
+  compareView.setSample(b.target, b.t0);
+  compareView.setPrediction(a);
+  compareView.setLayers(state.layers, state.hiddenReasons);
+  if (state.view) compareView.setView(state.view); else compareView.fit();
+  const aKeys = new Set(a.feasible_candidates.map(candidateKey));
+  const bKeys = new Set(b.feasible_candidates.map(candidateKey));
+  let gained = 0, lost = 0;
+  for (const k of bKeys) if (!aKeys.has(k)) ++gained;
+  for (const k of aKeys) if (!bKeys.has(k)) ++lost;
+  const rows = [['feasible', a.counts.feasible, b.counts.feasible], ['candidates', a.counts.candidates, b.counts.candidates],
+                ['reachable paths', a.counts.reachable_paths, b.counts.reachable_paths]];
+  for (const reason of Object.keys(b.rejected_by_reason)) rows.push([`rejected: ${reason}`, a.rejected_by_reason[reason], b.rejected_by_reason[reason]]);
+  for (const [k, label] of [['k1', 'K=1'], ['k6', 'K=6']])
+    for (const m of ['minADE', 'minFDE', 'MR'])
+      if (a.metrics && b.metrics && a.metrics[k] && b.metrics[k]) rows.push([`${m} (${label})`, a.metrics[k][m], b.metrics[k][m]]);
+  if (a.oracle && b.oracle) rows.push(['oracle FDE', a.oracle.fde, b.oracle.fde]);
+  const table = document.createElement('table');
+  table.innerHTML = '<tr><th></th><th>A (pinned)</th><th>B (current)</th></tr>';
+  for (const [name, va, vb] of rows) {
+    const tr = table.insertRow();
+    for (const v of [name, va, vb]) tr.insertCell().textContent = typeof v === 'number' ? +v.toFixed(3) : String(v ?? '–');
+  }
+  const delta = table.insertRow();
+  delta.insertCell().textContent = 'B vs A';
+  Object.assign(delta.insertCell(), { className: 'gain', textContent: `+${gained} gained` });
+  Object.assign(delta.insertCell(), { className: 'loss', textContent: `−${lost} lost` });
+  const changed = Object.keys({ ...pinned.params, ...state.params })
+    .filter((k) => pinned.params[k] !== state.params[k])
+    .map((k) => `${k}: ${pinned.params[k] ?? 'default'} → ${state.params[k] ?? 'default'}`);
+  const note = document.createElement('p');
+  note.className = 'muted';
+  note.textContent = changed.length ? `parameters changed: ${changed.join(', ')}` : 'same parameters as A';
+  $('compare').replaceChildren(table, note);
+}
+
+$('pin-a').addEventListener('click', () => {
+  if (!prediction) return;
+  pinned = { params: { ...state.params }, result: prediction, sample: `${prediction.scene}|${prediction.target}|${prediction.t0}` };
+  $('unpin-a').hidden = false;
+  updateCompare(prediction).catch(showError);
+});
+$('unpin-a').addEventListener('click', () => {
+  pinned = null;
+  $('unpin-a').hidden = true;
+  $('compare').replaceChildren();
+  $('compare-view').replaceChildren();
+});
 
 function showCounts(p) {
   $('count-feasible').textContent = p.counts.feasible;
@@ -438,6 +504,8 @@ function showInspector(selection) {
 function selectTab(name) {
   for (const b of document.querySelectorAll('.tabs button')) b.setAttribute('aria-selected', String(b.dataset.tab === name));
   for (const s of document.querySelectorAll('.tab')) s.hidden = s.id !== `tab-${name}`;
+  // The comparison view can only size itself once its tab is shown.
+  if (name === 'compare' && pinned && prediction) updateCompare(prediction).catch(showError);
 }
 for (const b of document.querySelectorAll('.tabs button')) b.addEventListener('click', () => selectTab(b.dataset.tab));
 

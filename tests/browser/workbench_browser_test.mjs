@@ -84,6 +84,12 @@ try {
   console.log(`scene ${sceneId}: ${before} feasible candidates shown`);
   if (!(await page.locator('#view polyline[data-feasible]').count())) fail('no feasible candidate drawn in the view');
 
+  // Compare mode: pin the defaults as A before changing anything.
+  await page.click('button[data-tab="compare"]');
+  await page.click('#pin-a');
+  await page.waitForSelector('#compare table', { timeout: 30000 });
+  await page.click('button[data-tab="constraints"]');
+
   // Move the curvature limit down with the keyboard, as a user would (0.33 -> 0.08 1/m).
   const slider = page.locator('input[data-param="constraints.max_curvature"]');
   if (!(await slider.count())) fail('no slider for constraints.max_curvature: the panel is not built from /api/params');
@@ -108,6 +114,19 @@ try {
   if (totalShown !== api.counts.candidates) fail(`shown ${totalShown} candidates, API ${api.counts.candidates}`);
   const curvatureShown = Number(await page.textContent('[data-reason-count="curvature"]'));
   if (curvatureShown !== api.rejected_by_reason.curvature) fail('rejections per reason differ from the API');
+
+  // Compare: A (pinned defaults) against B (the changed limit), with the candidates lost.
+  await page.click('button[data-tab="compare"]');
+  await page.waitForFunction((b) => {
+    const t = document.querySelector('#compare');
+    return t && t.textContent.includes('lost') && t.textContent.includes(String(b));
+  }, after, { timeout: 30000 });
+  const compareText = await page.textContent('#compare');
+  const lost = Number((compareText.match(/−(\d+) lost/) || [])[1]);
+  const gained = Number((compareText.match(/\+(\d+) gained/) || [])[1]);
+  console.log(`compare: +${gained} gained, -${lost} lost (A ${before}, B ${after})`);
+  if (before - after !== lost - gained) fail(`compare says +${gained} -${lost}, but the counts went ${before} -> ${after}`);
+  await page.click('button[data-tab="constraints"]');
 
   // A link reproduces the view: open the same URL in a new tab.
   const second = await context.newPage();
