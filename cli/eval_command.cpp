@@ -31,19 +31,6 @@ struct MethodTotals {
   std::size_t trajectories = 0, infeasible = 0;
 };
 
-Polyline positions_of(const Candidate& c) {
-  Polyline p;
-  for (const auto& st : c.states) p.push_back(st.position);
-  return p;
-}
-
-// A candidate sampled at the generator's dt, read at the ground truth's times.
-Polyline resampled(const Candidate& c, std::size_t steps, double dt) {
-  Polyline p;
-  for (std::size_t k = 1; k <= steps; ++k) p.push_back(position_at(c, dt * static_cast<double>(k)));
-  return p;
-}
-
 void score_method(MethodTotals& totals, const Forecast& forecast, const Polyline& gt, const MetricSettings& ms,
                   json& per_sample, const std::string& name) {
   const SampleMetrics m1 = forecast_metrics(forecast, gt, 1, ms);
@@ -165,7 +152,7 @@ int eval(const ParsedArgs& args) {
   const PredictSettings predict = PredictSettings::from(params);
   const MetricSettings metric_settings = MetricSettings::from(params);
   std::map<std::string, MethodTotals> totals;
-  std::size_t samples = 0, oracle_misses = 0, fallbacks = 0, seen = 0;
+  std::size_t samples = 0, oracle_misses = 0, fallbacks = 0, seen = 0, without_truth = 0;
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::string> only_scenes;
   for (std::string rest = args.get("scenes").value_or(""); !rest.empty();) {
@@ -180,10 +167,14 @@ int eval(const ParsedArgs& args) {
     for (const auto& sample : select_samples(scene, sample_settings).samples) {
       if (samples >= limit) break;
       if (seen++ % shards != shard) continue;  // deterministic split: sample order is fixed
+      const auto truth = ground_truth(scene, sample);
+      if (!truth) {
+        ++without_truth;  // a gap in the future (sample.require_full_window=0): nothing to score against
+        continue;
+      }
       ++samples;
       const Track& target = *scene.find_track(sample.target_id);
-      Polyline gt;
-      for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) gt.push_back(target.position[k]);
+      const Polyline& gt = *truth;
       const CandidateSet set = generate_candidates(scene, sample, generator);
       const auto best = oracle(set, scene, sample);
       oracle_misses += !best || best->miss;
@@ -211,13 +202,13 @@ int eval(const ParsedArgs& args) {
         } else if (m == "prime") {
           const Prediction p = model.predict(scene, sample, set, predict);
           for (const auto& t : p.trajectories) {
-            f.trajectories.push_back(resampled(t.candidate, sample.future_steps, scene.dt));
+            f.trajectories.push_back(positions_at_steps(t.candidate, sample.future_steps, scene.dt));
             f.probabilities.push_back(t.probability);
           }
         } else {
           const RankedCandidates r = rank_by_lane_following(set, predict.k, predict.nms_threshold_m);
           for (std::size_t i = 0; i < r.chosen.size(); ++i) {
-            f.trajectories.push_back(resampled(set.feasible[r.chosen[i]], sample.future_steps, scene.dt));
+            f.trajectories.push_back(positions_at_steps(set.feasible[r.chosen[i]], sample.future_steps, scene.dt));
             f.probabilities.push_back(r.probabilities[i]);
           }
         }
@@ -243,6 +234,7 @@ int eval(const ParsedArgs& args) {
            {"oracle_MR", samples ? static_cast<double>(oracle_misses) / static_cast<double>(samples) : 0.0},
            {"prime_fallbacks_to_cv", fallbacks},
            {"imported_missing", imported_missing},
+           {"samples_without_full_truth", without_truth},
            {"methods", json::object()}};
   for (const std::string& m : methods) out["methods"][m] = method_json(totals[m]);
   if (args.has("json")) {

@@ -51,10 +51,10 @@ int predict(const ParsedArgs& args) {
   if (const auto k = args.get("k")) {
     try {
       params.set("predict.k", std::stod(*k));
+    } catch (const ParamError& e) {  // derives from invalid_argument: catch it first
+      throw UsageError(e.what());
     } catch (const std::invalid_argument&) {
       throw UsageError("--k expects a count, got '" + *k + "'");
-    } catch (const ParamError& e) {
-      throw UsageError(e.what());
     }
   }
   const std::string model_path = resolve_model_path(args.get("model"));

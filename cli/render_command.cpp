@@ -226,18 +226,14 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
       if (seen++ >= limit) break;
       const CandidateSet set = generate_candidates(scene, sample, generator);
       if (set.feasible.empty()) continue;
-      const Track& target = *scene.find_track(sample.target_id);
-      Polyline gt;
+      const auto gt = ground_truth(scene, sample);
+      if (!gt) continue;
       Forecast forecast;
-      for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) gt.push_back(target.position[k]);
       for (const auto& t : model.predict(scene, sample, set, predict).trajectories) {
-        Polyline line;
-        for (std::size_t k = 1; k <= sample.future_steps; ++k)
-          line.push_back(position_at(t.candidate, scene.dt * static_cast<double>(k)));
-        forecast.trajectories.push_back(std::move(line));
+        forecast.trajectories.push_back(positions_at_steps(t.candidate, sample.future_steps, scene.dt));
         forecast.probabilities.push_back(t.probability);
       }
-      const SampleMetrics m = forecast_metrics(forecast, gt, predict.k, metrics);
+      const SampleMetrics m = forecast_metrics(forecast, *gt, predict.k, metrics);
       if (m.miss) failures.push_back({m.min_fde, scenes.size() - 1, sample});
     }
     std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";

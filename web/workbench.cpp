@@ -256,17 +256,6 @@ PredictionSample choose_sample(const Scene& scene, const SampleSettings& setting
   throw ApiError(400, "scene " + scene.id + " has no sample with these settings: give target and t0", "target");
 }
 
-std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample& sample) {
-  const Track* track = scene.find_track(sample.target_id);
-  if (!track) return std::nullopt;
-  Polyline truth;
-  for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) {
-    if (k >= track->steps() || !track->valid[k]) return std::nullopt;
-    truth.push_back(track->position[k]);
-  }
-  return truth;
-}
-
 Forecast forecast_of(const Prediction& prediction) {
   Forecast forecast;
   for (const auto& t : prediction.trajectories) {

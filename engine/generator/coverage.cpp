@@ -16,6 +16,13 @@ Vec2 position_at(const Candidate& c, double t) {
   return st[i].position + u * (st[i + 1].position - st[i].position);
 }
 
+Polyline positions_at_steps(const Candidate& c, std::size_t steps, double dt) {
+  Polyline p;
+  p.reserve(steps);
+  for (std::size_t k = 1; k <= steps; ++k) p.push_back(position_at(c, dt * static_cast<double>(k)));
+  return p;
+}
+
 std::optional<OracleResult> oracle(const CandidateSet& set, const Scene& scene, const PredictionSample& sample,
                                    double miss_threshold) {
   const Track* target = scene.find_track(sample.target_id);

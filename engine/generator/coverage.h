@@ -10,6 +10,10 @@ namespace prime {
 // Candidate position at time t (seconds after t0), linear between states; t in (0, T].
 Vec2 position_at(const Candidate& c, double t);
 
+// Positions at t = dt, 2 dt, ..., steps * dt: a candidate read at the ground truth's times
+// (its own time step may differ from the scene's).
+Polyline positions_at_steps(const Candidate& c, std::size_t steps, double dt);
+
 struct OracleResult {
   std::size_t index = 0;  // into CandidateSet::feasible
   double ade = 0.0;

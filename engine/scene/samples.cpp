@@ -51,6 +51,17 @@ std::size_t steps_for(double seconds, double dt) {
 }
 }  // namespace
 
+std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample& sample) {
+  const Track* track = scene.find_track(sample.target_id);
+  if (!track) return std::nullopt;
+  Polyline truth;
+  for (std::size_t k = sample.t0 + 1; k <= sample.last_step(); ++k) {
+    if (k >= track->steps() || !track->valid[k]) return std::nullopt;
+    truth.push_back(track->position[k]);
+  }
+  return truth;
+}
+
 SampleSelection select_samples(const Scene& scene, const SampleSettings& settings) {
   SampleSelection out;
   if (scene.num_steps == 0 || !(scene.dt > 0.0)) return out;

@@ -3,6 +3,7 @@
 #include "params/param_spec.h"
 #include "scene/scene.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct SampleSelection {
   std::size_t skipped_incomplete = 0;
   std::size_t skipped_static = 0;
 };
+
+// The target's positions at steps t0 + 1 .. t0 + future_steps, or nothing when the track
+// is missing or any of those steps is unobserved (metrics need the whole truth).
+std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample& sample);
 
 // AV2 forecasting scenes (those with a focal track and official observed steps) give their
 // focal and scored agents at the official current step; only the focal track is kept even

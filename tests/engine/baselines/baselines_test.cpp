@@ -12,12 +12,6 @@ using testing::sample_at_19;
 using testing::scene_on_path;
 using testing::straight_line;
 
-Polyline ground_truth(const Scene& scene, const PredictionSample& s) {
-  Polyline gt;
-  for (std::size_t k = s.t0 + 1; k <= s.last_step(); ++k) gt.push_back(scene.tracks[0].position[k]);
-  return gt;
-}
-
 TEST(ConstantVelocity, NeverMissesOnAConstantSpeedStraightRoad) {
   const Polyline line = straight_line({0, 0}, {400, 0});
   auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, line)}, std::vector<DrivableArea>{});
@@ -28,7 +22,7 @@ TEST(ConstantVelocity, NeverMissesOnAConstantSpeedStraightRoad) {
     const TargetState state = estimate_state(scene.tracks[0], s.first_step(), s.t0, scene.dt, KalmanSettings{});
     const Forecast f = constant_velocity_forecast(state, s.future_steps, scene.dt);
     ASSERT_EQ(f.trajectories[0].size(), 30u);
-    totals.add(forecast_metrics(f, ground_truth(scene, s), 6));
+    totals.add(forecast_metrics(f, *ground_truth(scene, s), 6));
   }
   const MetricTotals m = totals.mean();
   EXPECT_EQ(m.miss_rate, 0.0);
