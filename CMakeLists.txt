@@ -26,6 +26,11 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(PNG REQUIRED)
 find_package(Torch 1.13 REQUIRED)
+# Well-kept libraries instead of home-made ones (see README, Dependencies).
+find_package(pugixml 1.13 REQUIRED)                                 # XML: CommonRoad, Lanelet2 OSM
+pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)  # Lanelet2's UTM projection
+find_package(Freetype REQUIRED)                                     # figure text in PNGs
+find_package(CLI11 2.1 CONFIG REQUIRED)                             # the command line
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

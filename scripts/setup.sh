@@ -17,6 +17,7 @@ packages=(
   libtorch-dev libopenblas0-openmp
   libosmesa6-dev libpng-dev
   libcpp-httplib-dev
+  libpugixml-dev libgeographiclib-dev libfreetype-dev fonts-dejavu-core libcli11-dev
   libgtest-dev libbenchmark-dev
 )
 [ $with_browser -eq 1 ] && packages+=(chromium nodejs npm)
