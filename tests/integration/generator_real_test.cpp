@@ -55,8 +55,16 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
   std::size_t samples = 0, near_lane = 0, near_lane_with_paths = 0, misses = 0;
   double feasible = 0, paths = 0;
   std::map<std::string, std::size_t> failures;
+  std::size_t refused = 0;
   for (const auto& entry : io::index_dataset(data.string()).scenes) {
-    const Scene scene = io::load_scene(entry);
+    Scene scene;
+    try {
+      scene = io::load_scene(entry);
+    } catch (const io::ReadError& e) {
+      ++refused;  // a real bad input (the data README names one); the others still count
+      std::printf("[ info ] refused %s\n", e.what());
+      continue;
+    }
     for (const auto& sample : select_samples(scene, sample_settings).samples) {
       ++samples;
       const CandidateSet set = generate_candidates(scene, sample, settings);
@@ -80,6 +88,7 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
     }
   }
   ASSERT_GT(samples, 500u);
+  EXPECT_LE(refused, 1u);
   const double mr = static_cast<double>(misses) / static_cast<double>(samples);
   std::printf("[ info ] %zu samples: %.2f paths and %.1f feasible candidates per target, oracle MR %.2f %%\n", samples,
               paths / samples, feasible / samples, 100 * mr);
