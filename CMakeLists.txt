@@ -24,6 +24,10 @@ pkg_check_modules(SNAPPY REQUIRED IMPORTED_TARGET snappy)
 pkg_check_modules(ZSTD IMPORTED_TARGET libzstd)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Reply compression with measured settings (web/compression.h); the decoder for its tests.
+pkg_check_modules(BROTLIENC REQUIRED IMPORTED_TARGET libbrotlienc)
+pkg_check_modules(BROTLIDEC REQUIRED IMPORTED_TARGET libbrotlidec)
+find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Torch 1.13 REQUIRED)
 # Well-kept libraries instead of home-made ones (see README, Dependencies).

@@ -1,8 +1,10 @@
 // The web API on a warm in-process server over loopback: POST /api/predict (computed, and
 // answered from the result cache) and GET /api/scenes, as p50/p95 over a bounded loop.
 // Targets (issue 8): predict p50 <= 40 ms for a typical sample, scenes <= 5 ms.
+#include "web/compression.h"
 #include "web/server.h"
 
+#include <brotli/encode.h>
 #include <benchmark/benchmark.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -112,6 +114,59 @@ void BM_PredictCached(benchmark::State& state) {
   report_percentiles(state, ms);
 }
 BENCHMARK(BM_PredictCached)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A cached predict as each kind of client receives it: bytes on the wire and time to the last
+// byte, with the encoding the server chose (issue 16: Chromium always offers br).
+void BM_PredictCachedEncoded(benchmark::State& state) {
+  static const char* const accepts[] = {"identity", "gzip", "gzip, deflate, br, zstd"};
+  const char* accept = accepts[state.range(0)];
+  state.SetLabel(accept);
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  client.set_tcp_nodelay(true);
+  client.set_decompress(false);
+  const std::string body = json{{"scene", warm.scene}}.dump();
+  const httplib::Headers headers{{"Accept-Encoding", accept}};
+  client.Post("/api/predict", headers, body, "application/json");
+  std::vector<double> ms;
+  std::size_t bytes = 0;
+  for (auto _ : state) ms.push_back(timed_ms([&] {
+    const auto res = client.Post("/api/predict", headers, body, "application/json");
+    if (!res || res->status != 200) state.SkipWithError("predict failed");
+    else bytes = res->body.size();
+  }));
+  report_percentiles(state, ms);
+  state.counters["wire_kB"] = static_cast<double>(bytes) / 1e3;
+}
+BENCHMARK(BM_PredictCachedEncoded)->DenseRange(0, 2)->Iterations(40)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The policy of web/compression.h against the baseline it replaced, on the same default
+// predict reply in the same run: httplib's own Brotli at quality 11.
+void BM_CompressPredictReply(benchmark::State& state) {
+  auto& warm = warm_server();
+  httplib::Client client("127.0.0.1", warm.port);
+  const std::string reply = client.Post("/api/predict", json{{"scene", warm.scene}}.dump(), "application/json")->body;
+  const bool baseline = state.range(0) == 0;
+  state.SetLabel(baseline ? "brotli q11 (httplib default, before)" : "web/compression.h policy (after)");
+  std::size_t bytes = 0;
+  std::vector<double> ms;
+  for (auto _ : state) ms.push_back(timed_ms([&] {
+    if (baseline) {
+      std::string out(BrotliEncoderMaxCompressedSize(reply.size()), '\0');
+      std::size_t size = out.size();
+      BrotliEncoderCompress(11, BROTLI_DEFAULT_WINDOW, BROTLI_MODE_TEXT, reply.size(),
+                            reinterpret_cast<const std::uint8_t*>(reply.data()), &size,
+                            reinterpret_cast<std::uint8_t*>(out.data()));
+      bytes = size;
+    } else {
+      bytes = prime::web::compress(reply, prime::web::ContentEncoding::Brotli).size();
+    }
+  }));
+  report_percentiles(state, ms);
+  state.counters["reply_kB"] = static_cast<double>(reply.size()) / 1e3;
+  state.counters["wire_kB"] = static_cast<double>(bytes) / 1e3;
+}
+BENCHMARK(BM_CompressPredictReply)->DenseRange(0, 1)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Scenes(benchmark::State& state) {
   auto& warm = warm_server();

@@ -24,7 +24,8 @@ prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io)
 prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
-prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                  PkgConfig::BROTLIDEC ZLIB::ZLIB)
 if(TARGET cli_tests)
   add_dependencies(cli_tests prime)
   target_compile_definitions(cli_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")

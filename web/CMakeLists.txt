@@ -1,8 +1,9 @@
 # prime_web: the workbench's HTTP server (prime serve): routes and JSON mapping over the
 # engine, the renderer and the learned evaluator. server.cpp is the only file that
 # includes httplib.h (its <resolv.h> breaks Eigen), and it includes no engine geometry.
-add_library(prime_web STATIC server.cpp workbench.cpp work_queue.cpp static_files.cpp)
+# Replies are compressed here with measured settings (web/compression.h), not by httplib.
+add_library(prime_web STATIC server.cpp workbench.cpp work_queue.cpp static_files.cpp compression.cpp)
 target_include_directories(prime_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prime_web
   PUBLIC prime_engine nlohmann_json::nlohmann_json
-  PRIVATE prime_io prime_figures prime_evaluator PkgConfig::HTTPLIB)
+  PRIVATE prime_io prime_figures prime_evaluator PkgConfig::HTTPLIB PkgConfig::BROTLIENC ZLIB::ZLIB)

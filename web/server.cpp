@@ -1,5 +1,6 @@
 #include "web/server.h"
 
+#include "web/compression.h"
 #include "web/static_files.h"
 #include "web/work_queue.h"
 
@@ -28,6 +29,29 @@ void send_json(httplib::Response& res, int status, const std::string& body) {
 
 void send_error(httplib::Response& res, int status, const std::string& message, const std::string& field) {
   send_json(res, status, json{{"error", message}, {"field", field}, {"status", status}}.dump());
+}
+
+// Types whose bodies shrink when compressed (PNG is compressed already).
+bool compressible(const std::string& content_type) {
+  return content_type.rfind("text/", 0) == 0 || content_type.rfind("application/json", 0) == 0 ||
+         content_type.rfind("application/javascript", 0) == 0 || content_type.rfind("image/svg+xml", 0) == 0;
+}
+
+// Compresses the reply with the measured policy of web/compression.h and hands it to httplib
+// as a sized content provider: httplib compresses plain bodies itself (Brotli at quality 11,
+// seconds for a large reply) but never a sized provider's output.
+void encode_reply(const httplib::Request& req, httplib::Response& res) {
+  const std::string content_type = res.get_header_value("Content-Type");
+  if (res.body.empty() || !compressible(content_type)) return;
+  const ContentEncoding encoding = choose_encoding(req.get_header_value("Accept-Encoding"), res.body.size());
+  auto body = std::make_shared<const std::string>(compress(res.body, encoding));
+  res.body.clear();
+  res.set_header("Vary", "Accept-Encoding");
+  if (encoding != ContentEncoding::Identity) res.set_header("Content-Encoding", content_encoding_name(encoding));
+  res.set_content_provider(body->size(), content_type.c_str(),
+                           [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             return sink.write(body->data() + offset, length);
+                           });
 }
 
 std::string read_file(const std::string& path) {
@@ -95,9 +119,13 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         send_error(res, 500, std::string("internal error: ") + e.what(), "");
       }
-      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-      char timing[48];
-      std::snprintf(timing, sizeof timing, "total;dur=%.2f", ms);
+      const auto compress_start = Clock::now();
+      encode_reply(req, res);
+      const auto end = Clock::now();
+      char timing[80];
+      std::snprintf(timing, sizeof timing, "total;dur=%.2f, compress;dur=%.2f",
+                    std::chrono::duration<double, std::milli>(end - start).count(),
+                    std::chrono::duration<double, std::milli>(end - compress_start).count());
       res.set_header("Server-Timing", timing);
     };
   }
@@ -158,7 +186,8 @@ struct Server::Impl {
     // Errors raised by httplib itself (no route, body too large, bad request line) come
     // here with an empty body: give them the same JSON shape.
     http.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request&, httplib::Response& res) {
-      if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+      // A route's own reply (plain body, or compressed into a sized provider) stands.
+      if (!res.body.empty() || res.content_length_ > 0) return httplib::Server::HandlerResponse::Unhandled;
       std::string message = "HTTP " + std::to_string(res.status);
       std::string field;
       if (res.status == 400) message = "bad request";
@@ -176,8 +205,11 @@ struct Server::Impl {
       http.set_logger([](const httplib::Request& req, const httplib::Response& res) {
         const std::string timing = res.get_header_value("Server-Timing");
         const auto eq = timing.find("dur=");
-        std::fprintf(stderr, "%s %s %d %zu B %s ms\n", req.method.c_str(), req.path.c_str(), res.status, res.body.size(),
-                     eq == std::string::npos ? "-" : timing.c_str() + eq + 4);
+        // Bytes on the wire: a compressed reply travels as a sized provider, its body empty.
+        const std::size_t bytes = res.body.empty() ? res.content_length_ : res.body.size();
+        const std::string total = eq == std::string::npos ? "-" : timing.substr(eq + 4, timing.find(',', eq) - eq - 4);
+        std::fprintf(stderr, "%s %s %d %zu B %s ms\n", req.method.c_str(), req.path.c_str(), res.status, bytes,
+                     total.c_str());
       });
     }
   }
