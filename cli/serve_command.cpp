@@ -9,6 +9,7 @@
 #include <charconv>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -48,6 +49,25 @@ std::string resolve_static_root(const std::optional<std::string>& given) {
   return "static";
 }
 
+// --allow-host, and the access token: --token, else --new-token, else PRIME_TOKEN. Off
+// loopback a token is required, and the refusal says how to get one.
+void apply_access_options(const ParsedArgs& args, web::ServerOptions& options) {
+  options.allowed_hosts = args.all("allow-host");
+  if (args.has("token") && args.has("new-token"))
+    throw UsageError("--token and --new-token exclude each other: give a token or have one generated");
+  const char* from_environment = std::getenv("PRIME_TOKEN");
+  if (const auto token = args.get("token")) options.access_token = *token;
+  else if (args.has("new-token")) options.access_token = web::new_access_token();
+  else if (from_environment && *from_environment) options.access_token = from_environment;
+  if (!web::is_loopback_host(options.host) && options.access_token.empty())
+    throw UsageError("--host " + options.host +
+                     " is reachable from other machines, and without an access token anyone there could read "
+                     "every scene of " + options.workbench.data_root +
+                     ". Add --new-token (a random token, printed once in the URL), or give one with --token TOKEN "
+                     "or the PRIME_TOKEN environment variable; or keep the default 127.0.0.1 and reach it through "
+                     "an SSH tunnel (ssh -L 8080:127.0.0.1:8080 THIS_HOST). See README, Security.");
+}
+
 int serve(const ParsedArgs& args) {
   web::ServerOptions options;
   options.host = args.get("host").value_or("127.0.0.1");
@@ -56,6 +76,7 @@ int serve(const ParsedArgs& args) {
   options.queue = parse_count(args, "queue", 8, 0, 1024);
   options.static_root = resolve_static_root(args.get("static"));
   options.workbench.data_root = args.get("data").value_or("samples");
+  apply_access_options(args, options);
 
   const ParamSet params = params_from_args(args);
   const std::string model_path = resolve_model_path(args.get("model"));
@@ -79,8 +100,10 @@ int serve(const ParsedArgs& args) {
   server.bind();
   std::cout << "PRIME workbench: " << server.url() << "  (" << server.workbench().scene_count() << " scenes from "
             << options.workbench.data_root << ", "
-            << (options.workbench.model ? "model " + model_path : std::string("no model")) << ")\n"
-            << "Ctrl-C stops it." << std::endl;
+            << (options.workbench.model ? "model " + model_path : std::string("no model")) << ")\n";
+  const std::vector<std::string> urls = server.urls();
+  for (std::size_t i = 1; i < urls.size(); ++i) std::cout << "  also: " << urls[i] << "\n";
+  std::cout << "Ctrl-C stops it." << std::endl;
 
   struct sigaction action {};
   action.sa_handler = request_stop;
@@ -102,7 +125,10 @@ std::vector<CommandSpec> serve_commands() {
            "start the web workbench (JSON API and interactive page) on a dataset; prints the URL",
            with_params({{"data", "DIR", "dataset folder (default: samples)"},
                         {"model", "PATH", "model file (default: samples/model/prime.pt when it exists)"},
-                        {"host", "H", "address to bind (default 127.0.0.1: this machine only)"},
+                        {"host", "H", "address to bind (default 127.0.0.1: this machine only; any other needs a token)"},
+                        {"allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's (repeatable)", true},
+                        {"token", "TOKEN", "require this access token, 16+ characters (PRIME_TOKEN does the same unseen by ps)"},
+                        {"new-token", "", "require a random access token, printed once in the URL"},
                         {"port", "P", "TCP port (default 8080; 0 picks a free one)"},
                         {"workers", "N", "threads for prediction and rendering (default 2)"},
                         {"queue", "N", "requests waiting for a worker before the server answers 503 (default 8)"},

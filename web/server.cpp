@@ -7,10 +7,21 @@
 // Eigen, and nothing in this file needs Eigen.
 #include <httplib.h>
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <sys/random.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <future>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -38,6 +49,224 @@ std::string read_file(const std::string& path) {
   return text.str();
 }
 
+// ---- Request filtering: who may talk to the server at all (Host, token, Content-Type) ----
+
+std::string lower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  return text;
+}
+
+bool all_digits(const std::string& text) {
+  return std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+// "a.b.c.d" exactly (inet_pton takes no shorthand such as 127.1 or 0x7f.1), in canonical form.
+std::optional<in_addr> parse_ipv4(const std::string& text) {
+  in_addr address{};
+  if (inet_pton(AF_INET, text.c_str(), &address) != 1) return std::nullopt;
+  return address;
+}
+
+std::optional<in6_addr> parse_ipv6(const std::string& text) {
+  in6_addr address{};
+  if (inet_pton(AF_INET6, text.c_str(), &address) != 1) return std::nullopt;
+  return address;
+}
+
+std::string format_ipv6(const in6_addr& address) {
+  char text[INET6_ADDRSTRLEN];
+  inet_ntop(AF_INET6, &address, text, sizeof text);
+  return std::string("[") + text + "]";
+}
+
+std::string format_ipv4(const in_addr& address) {
+  char text[INET_ADDRSTRLEN];
+  inet_ntop(AF_INET, &address, text, sizeof text);
+  return text;
+}
+
+// The host part of a Host header or an --allow-host value ("name", "name:port", "[v6]",
+// "[v6]:port", and a bare v6 address), lower case, IP addresses in canonical form, a
+// name's trailing dot dropped; nullopt when it is not of that shape.
+std::optional<std::string> canonical_host(const std::string& given) {
+  std::string text = lower(given);
+  const auto first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) return std::nullopt;
+  text = text.substr(first, text.find_last_not_of(" \t") - first + 1);
+  if (text.front() != '[' && std::count(text.begin(), text.end(), ':') > 1) text = "[" + text + "]";
+  std::string host;
+  std::string rest;
+  if (text.front() == '[') {
+    const auto close = text.find(']');
+    if (close == std::string::npos) return std::nullopt;
+    const auto address = parse_ipv6(text.substr(1, close - 1));
+    if (!address) return std::nullopt;
+    host = format_ipv6(*address);
+    rest = text.substr(close + 1);
+  } else {
+    const auto colon = text.find(':');
+    host = text.substr(0, colon);
+    if (colon != std::string::npos) rest = text.substr(colon);
+    if (host.size() > 1 && host.back() == '.') host.pop_back();
+    if (host.empty() || !std::all_of(host.begin(), host.end(), [](unsigned char c) {
+          return std::isalnum(c) || c == '-' || c == '.' || c == '_';
+        }))
+      return std::nullopt;
+    if (const auto address = parse_ipv4(host)) host = format_ipv4(*address);
+  }
+  if (!rest.empty() && (rest.front() != ':' || rest.size() > 6 || !all_digits(rest.substr(1)))) return std::nullopt;
+  return host;
+}
+
+bool is_loopback_canonical(const std::string& host) {
+  if (host == "localhost") return true;
+  if (const auto v4 = parse_ipv4(host)) return (ntohl(v4->s_addr) >> 24) == 127;
+  if (host.size() > 2 && host.front() == '[') {
+    const auto v6 = parse_ipv6(host.substr(1, host.size() - 2));
+    if (!v6) return false;
+    if (IN6_IS_ADDR_LOOPBACK(&*v6)) return true;
+    return IN6_IS_ADDR_V4MAPPED(&*v6) && v6->s6_addr[12] == 127;
+  }
+  return false;
+}
+
+bool is_wildcard_host(const std::string& host) { return host.empty() || host == "0.0.0.0" || host == "::" || host == "[::]"; }
+
+std::string this_machine_name() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0 || !name[0]) return "";
+  return lower(name);
+}
+
+// This machine's addresses other than loopback and IPv6 link-local ones (those need a zone).
+std::vector<std::string> this_machine_addresses() {
+  std::vector<std::string> addresses;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return addresses;
+  for (const ifaddrs* entry = list; entry; entry = entry->ifa_next) {
+    if (!entry->ifa_addr) continue;
+    std::string text;
+    if (entry->ifa_addr->sa_family == AF_INET) {
+      text = format_ipv4(reinterpret_cast<const sockaddr_in*>(entry->ifa_addr)->sin_addr);
+    } else if (entry->ifa_addr->sa_family == AF_INET6) {
+      const in6_addr& a = reinterpret_cast<const sockaddr_in6*>(entry->ifa_addr)->sin6_addr;
+      if (IN6_IS_ADDR_LINKLOCAL(&a)) continue;
+      text = format_ipv6(a);
+    } else {
+      continue;
+    }
+    if (!is_loopback_canonical(text) && std::find(addresses.begin(), addresses.end(), text) == addresses.end())
+      addresses.push_back(text);
+  }
+  freeifaddrs(list);
+  return addresses;
+}
+
+// Equal without an early exit, so the time taken says nothing about where a guess differs.
+bool equal_in_constant_time(const std::string& given, const std::string& secret) {
+  unsigned char difference = given.size() == secret.size() ? 0 : 1;
+  for (std::size_t i = 0; i < secret.size(); ++i)
+    difference |= static_cast<unsigned char>(secret[i] ^ (i < given.size() ? given[i] : 0));
+  return difference == 0;
+}
+
+bool is_token_character(unsigned char c) { return std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~'; }
+
+// `Authorization: token T` (as Jupyter) or `Authorization: Bearer T`.
+std::string token_from_authorization(const httplib::Request& req) {
+  const std::string header = req.get_header_value("Authorization");
+  const auto space = header.find(' ');
+  if (space == std::string::npos) return "";
+  const std::string scheme = lower(header.substr(0, space));
+  if (scheme != "token" && scheme != "bearer") return "";
+  const auto value = header.find_first_not_of(' ', space);
+  return value == std::string::npos ? "" : header.substr(value);
+}
+
+std::vector<std::string> cookie_values(const httplib::Request& req, const std::string& name) {
+  std::vector<std::string> values;
+  const auto [begin, end] = req.headers.equal_range("Cookie");
+  for (auto it = begin; it != end; ++it) {
+    std::istringstream pairs(it->second);
+    for (std::string pair; std::getline(pairs, pair, ';');) {
+      const auto start = pair.find_first_not_of(' ');
+      const auto eq = pair.find('=');
+      if (start == std::string::npos || eq == std::string::npos) continue;
+      if (pair.substr(start, eq - start) == name) values.push_back(pair.substr(eq + 1));
+    }
+  }
+  return values;
+}
+
+std::string percent_encode(const std::string& text, const char* also_kept) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (const unsigned char c : text) {
+    if (std::isalnum(c) || std::strchr("-._~", c) || (c && std::strchr(also_kept, c))) {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
+// Where /path?token=T&rest sends the browser once the cookie is set: the same request
+// without the token (one leading slash, so it cannot become another site's //host URL).
+std::string location_without_token(const httplib::Request& req) {
+  std::string path = req.path;
+  const auto first = path.find_first_not_of('/');
+  path = "/" + (first == std::string::npos ? std::string() : path.substr(first));
+  std::string location = percent_encode(path, "/!$&'()*+,;=:@");
+  char separator = '?';
+  for (const auto& [name, value] : req.params) {
+    if (name == "token") continue;
+    location += separator + percent_encode(name, "") + "=" + percent_encode(value, "");
+    separator = '&';
+  }
+  return location;
+}
+
+bool is_json_media_type(const std::string& content_type) {
+  const std::string type = lower(content_type.substr(0, content_type.find(';')));
+  const auto first = type.find_first_not_of(" \t");
+  if (first == std::string::npos) return false;
+  return type.substr(first, type.find_last_not_of(" \t") - first + 1) == "application/json";
+}
+
+
+// The options a server may start with: a token of URL-safe characters long enough not to
+// be guessed, well-formed allowed hosts, and a token whenever the address is not loopback.
+ServerOptions checked_access(ServerOptions options) {
+  const std::string& token = options.access_token;
+  if (!token.empty() && (token.size() < 16 || !std::all_of(token.begin(), token.end(), is_token_character)))
+    throw std::runtime_error("the access token needs at least 16 characters of A-Z a-z 0-9 - _ . ~");
+  for (const std::string& name : options.allowed_hosts)
+    if (!canonical_host(name))
+      throw std::runtime_error("allowed host '" + name + "' is not a host name or address (NAME, NAME:PORT or [IPv6])");
+  const auto host = canonical_host(options.host);
+  const bool loopback = host && is_loopback_canonical(*host);
+  if (!loopback && token.empty())
+    throw std::runtime_error("refusing to serve on " + options.host +
+                             " without an access token: other machines can reach that address and would read "
+                             "every scene of " + options.workbench.data_root);
+  return options;
+}
+
+std::set<std::string> answered_host_names(const ServerOptions& options) {
+  std::set<std::string> names;
+  for (const std::string& name : options.allowed_hosts) names.insert(*canonical_host(name));
+  if (is_wildcard_host(options.host)) {
+    if (const std::string name = this_machine_name(); !name.empty()) names.insert(name);
+    for (const std::string& address : this_machine_addresses()) names.insert(address);
+  } else if (const auto host = canonical_host(options.host)) {
+    names.insert(*host);
+  }
+  return names;
+}
+
 }  // namespace
 
 struct Server::Impl {
@@ -47,6 +276,8 @@ struct Server::Impl {
   WorkQueue queue;
   httplib::Server http;
   int bound_port = -1;
+  // Host names answered besides the loopback ones, in canonical form (canonical_host).
+  std::set<std::string> answered_hosts = answered_host_names(options);
 
   explicit Impl(ServerOptions o)
       : options(std::move(o)),
@@ -101,6 +332,64 @@ struct Server::Impl {
       res.set_header("Server-Timing", timing);
     };
   }
+
+  // Every request passes here before routing (API routes, static files, unknown paths): a
+  // Host outside the allow-list, a missing access token, a CORS preflight or a POST that is
+  // not JSON never reaches a handler. Each refusal is a JSON error.
+  httplib::Server::HandlerResponse filter_request(const httplib::Request& req, httplib::Response& res) {
+    using Verdict = httplib::Server::HandlerResponse;
+    const auto refuse = [&res](int status, const std::string& message, const std::string& field) {
+      send_error(res, status, message, field);
+      return Verdict::Handled;
+    };
+    const std::size_t hosts = req.get_header_value_count("Host");
+    if (hosts != 1)
+      return refuse(400, hosts ? "more than one Host header" : "a request needs a Host header (HTTP/1.1)", "Host");
+    const std::string host_header = req.get_header_value("Host");
+    const auto host = canonical_host(host_header);
+    if (!host || !(is_loopback_canonical(*host) || answered_hosts.count(*host)))
+      return refuse(403,
+                    "Host '" + host_header +
+                        "' is not served here: this workbench answers to loopback names (localhost, 127.0.0.1, "
+                        "[::1]), the address it is bound to and the names given with --allow-host",
+                    "Host");
+    if (req.method == "OPTIONS") {
+      res.set_header("Allow", "GET, HEAD, POST");
+      return refuse(405, "OPTIONS is refused: the API sends no CORS headers and answers its own page only", "method");
+    }
+    if (!options.access_token.empty()) {
+      const std::string cookie = cookie_name();
+      if ((req.method == "GET" || req.method == "HEAD") && req.has_param("token")) {
+        if (!equal_in_constant_time(req.get_param_value("token"), options.access_token))
+          return refuse(401, "wrong access token in ?token=", "token");
+        // The one-time URL: keep the token in an HttpOnly cookie, drop it from the address bar.
+        res.status = 302;
+        res.set_header("Set-Cookie", cookie + "=" + options.access_token + "; Path=/; HttpOnly; SameSite=Lax");
+        res.set_header("Location", location_without_token(req));
+        res.set_header("Cache-Control", "no-store");
+        return Verdict::Handled;
+      }
+      bool granted = equal_in_constant_time(token_from_authorization(req), options.access_token);
+      for (const std::string& value : cookie_values(req, cookie))
+        granted = equal_in_constant_time(value, options.access_token) || granted;
+      if (!granted) {
+        res.set_header("WWW-Authenticate", "token");
+        return refuse(401,
+                      "this workbench needs its access token: open the URL that prime serve printed "
+                      "(/?token=...), or send the header 'Authorization: token ...'",
+                      "token");
+      }
+    }
+    if (req.method == "POST" && !is_json_media_type(req.get_header_value("Content-Type")))
+      return refuse(415,
+                    "POST bodies are JSON: send 'Content-Type: application/json' (got '" +
+                        req.get_header_value("Content-Type") + "')",
+                    "Content-Type");
+    return Verdict::Unhandled;
+  }
+
+  // Per port: browsers share cookies between the ports of one host.
+  std::string cookie_name() const { return "prime_token_" + std::to_string(bound_port); }
 
   void install_routes() {
     http.Get("/api/health", route([this](const httplib::Request&, httplib::Response& res) {
@@ -183,7 +472,30 @@ struct Server::Impl {
   }
 };
 
-Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+bool is_loopback_host(const std::string& host) {
+  const auto canonical = canonical_host(host);
+  return canonical && is_loopback_canonical(*canonical);
+}
+
+std::string new_access_token() {
+  unsigned char bytes[24];
+  std::size_t filled = 0;
+  while (filled < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + filled, sizeof bytes - filled, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error(std::string("cannot read random bytes for an access token: ") + std::strerror(errno));
+    filled += static_cast<std::size_t>(n);
+  }
+  static const char* hex = "0123456789abcdef";
+  std::string token;
+  for (const unsigned char b : bytes) {
+    token += hex[b >> 4];
+    token += hex[b & 15];
+  }
+  return token;
+}
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(checked_access(std::move(options)))) {
   auto& http = impl_->http;
   http.set_tcp_nodelay(true);
   http.set_payload_max_length(impl_->options.max_body_bytes);
@@ -192,6 +504,9 @@ Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(o
                                   : std::max<std::size_t>(1, impl_->options.workers) + impl_->options.queue + 8;
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   http.set_keep_alive_timeout(2);
+  http.set_pre_routing_handler([impl = impl_.get()](const httplib::Request& req, httplib::Response& res) {
+    return impl->filter_request(req, res);
+  });
   impl_->install_routes();
 }
 
@@ -227,10 +542,23 @@ void Server::stop() { impl_->http.stop(); }
 
 int Server::port() const { return impl_->bound_port; }
 
-std::string Server::url() const {
-  const std::string& host = impl_->options.host;
-  const std::string shown = host == "0.0.0.0" ? "127.0.0.1" : host;
-  return "http://" + shown + ":" + std::to_string(impl_->bound_port) + "/";
+std::string Server::url() const { return urls().front(); }
+
+std::vector<std::string> Server::urls() const {
+  const ServerOptions& o = impl_->options;
+  std::vector<std::string> hosts;
+  if (is_wildcard_host(o.host)) {
+    const std::string name = this_machine_name();
+    hosts.push_back(name.empty() ? "127.0.0.1" : name);
+    for (const std::string& address : this_machine_addresses()) hosts.push_back(address);
+  } else {
+    hosts.push_back(canonical_host(o.host).value_or(o.host));
+  }
+  std::vector<std::string> urls;
+  for (const std::string& host : hosts)
+    urls.push_back("http://" + host + ":" + std::to_string(impl_->bound_port) + "/" +
+                   (o.access_token.empty() ? "" : "?token=" + o.access_token));
+  return urls;
 }
 
 Workbench& Server::workbench() { return impl_->workbench; }

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace prime::web {
 
@@ -21,14 +22,29 @@ struct ServerOptions {
   std::size_t max_body_bytes = 1 << 20;
   int retry_after_s = 1;
   bool log_requests = true;        // one line per request on stderr
+  // Host header values answered besides the loopback ones (localhost, 127.0.0.0/8, [::1])
+  // and the bound address (for 0.0.0.0 or ::, this machine's name and addresses); any
+  // other Host gets 403, which closes DNS rebinding. "name" or "name:port", any port.
+  std::vector<std::string> allowed_hosts;
+  // Non-empty: every request must carry it, as `Authorization: token T` or in the cookie
+  // that opening /?token=T sets. Required when host is not a loopback address.
+  std::string access_token;
   // Runs on the worker before each queued task: lets tests hold a worker busy.
   std::function<void()> before_work;
   WorkbenchOptions workbench;
 };
 
+// True for the names and addresses that only this machine reaches: localhost,
+// 127.0.0.0/8 and ::1 (with or without brackets).
+bool is_loopback_host(const std::string& host);
+
+// 24 bytes from the kernel's CSPRNG (getrandom), as 48 hex digits.
+std::string new_access_token();
+
 class Server {
  public:
-  // Indexes the dataset; throws std::runtime_error when it holds no scene.
+  // Indexes the dataset; throws std::runtime_error when it holds no scene, when host is not
+  // loopback and no access token is set, or for a malformed allowed host or token.
   explicit Server(ServerOptions options);
   ~Server();
   Server(const Server&) = delete;
@@ -43,7 +59,11 @@ class Server {
   void stop();
 
   int port() const;
-  std::string url() const;  // http://host:port/
+  // The URL that reaches the server from where it is meant to be used: the bound address,
+  // or this machine's name when bound to every address, with ?token=... in token mode.
+  std::string url() const;
+  // url() first, then one per address of this machine when bound to every address.
+  std::vector<std::string> urls() const;
   Workbench& workbench();
 
  private:
