@@ -36,3 +36,18 @@ add_test(NAME browser.workbench_page
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-artifacts/browser)
 set_tests_properties(browser.workbench_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Token mode in the browser: `prime serve --new-token` on 127.0.0.1, the one-time URL, and
+# the page (scenes, prediction, downloads, links) working with the cookie it sets.
+add_test(NAME browser.token_mode
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-artifacts/browser token_browser_test.mjs)
+set_tests_properties(browser.token_mode PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Serving off loopback without an access token: prime serve refuses to start and says how
+# (it would otherwise start and hang until the timeout).
+add_test(NAME security.serve_refuses_public_address_without_token
+         COMMAND $<TARGET_FILE:prime> serve --host 0.0.0.0 --port 0 --data ${PROJECT_SOURCE_DIR}/samples)
+set_tests_properties(security.serve_refuses_public_address_without_token PROPERTIES
+                     ENVIRONMENT "PRIME_TOKEN="
+                     PASS_REGULAR_EXPRESSION "without an access token.*--new-token.*--token TOKEN.*PRIME_TOKEN"
+                     TIMEOUT 60)
