@@ -100,46 +100,64 @@ std::string port_suffix(const TestServer& server) { return ":" + std::to_string(
 
 // ---- Host allow-list: loopback names and addresses, with or without a port ----
 
-class LoopbackHost : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(LoopbackHost, IsServed) {
-  TestServer server;
-  std::string host = GetParam();
-  if (host.back() == ':') host += std::to_string(server.port());
-  const Reply reply = request(server.port(), "GET", "/api/health", host);
-  EXPECT_EQ(reply.status, 200) << "Host: " << host << "\n" << reply.body;
+// Each host as given, "HOST:" with the server's port appended.
+void expect_served(const TestServer& server, const std::vector<std::string>& hosts) {
+  for (std::string host : hosts) {
+    if (host.back() == ':') host += std::to_string(server.port());
+    const Reply reply = request(server.port(), "GET", "/api/health", host);
+    EXPECT_EQ(reply.status, 200) << "Host: " << host << "\n" << reply.body;
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Names, LoopbackHost,
-                         ::testing::Values("localhost", "localhost:", "LocalHost:", "localhost.", "127.0.0.1",
-                                           "127.0.0.1:", "127.1.2.3:", "[::1]", "[::1]:", "[0:0:0:0:0:0:0:1]:",
-                                           "[::ffff:127.0.0.1]:"),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name;
-                           for (const char c : info.param) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                           return name + "_" + std::to_string(info.index);
-                         });
-
-class ForeignHost : public ::testing::TestWithParam<std::string> {};
-
-// What a DNS-rebinding page sends (its own name), look-alikes of loopback names, shorthand
-// IPv4 forms, another machine's address and malformed values: all 403 with a JSON error.
-TEST_P(ForeignHost, IsRefusedWith403) {
-  TestServer server;
-  const std::string host = GetParam();
-  expect_json_error(request(server.port(), "GET", "/api/health", host), 403, "Host");
+void expect_refused(const TestServer& server, const std::vector<std::string>& hosts) {
+  for (const std::string& host : hosts) {
+    SCOPED_TRACE("Host: " + host);
+    expect_json_error(request(server.port(), "GET", "/api/health", host), 403, "Host");
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Names, ForeignHost,
-                         ::testing::Values("evil.example", "evil.example:8080", "127.0.0.1.evil.example",
-                                           "localhost.evil.example", "evillocalhost", "[::2]", "[::1]evil", "[::1",
-                                           "::1x", "127.1", "0x7f000001", "2130706433", "10.1.2.3", "192.168.0.7:8080",
-                                           "localhost:http", "local host", "localhost:123456"),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name;
-                           for (const char c : info.param) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                           return name + "_" + std::to_string(info.index);
-                         });
+TEST(HostAllowList, LocalhostIsServedWithOrWithoutPort) {
+  TestServer server;
+  expect_served(server, {"localhost", "localhost:", "LocalHost:", "localhost."});
+}
+
+TEST(HostAllowList, Ipv4LoopbackIsServed) {
+  TestServer server;
+  expect_served(server, {"127.0.0.1", "127.0.0.1:", "127.1.2.3:", "127.255.255.254:"});
+}
+
+TEST(HostAllowList, Ipv6LoopbackIsServed) {
+  TestServer server;
+  expect_served(server, {"[::1]", "[::1]:", "[0:0:0:0:0:0:0:1]:", "[::ffff:127.0.0.1]:"});
+}
+
+// What a DNS-rebinding page sends: its own name, which now points at 127.0.0.1.
+TEST(HostAllowList, ForeignNameIsRefusedWith403) {
+  TestServer server;
+  expect_refused(server, {"evil.example", "evil.example:8080", "EVIL.example:" + std::to_string(server.port())});
+}
+
+TEST(HostAllowList, LookAlikesOfLoopbackNamesAreRefused) {
+  TestServer server;
+  expect_refused(server, {"127.0.0.1.evil.example", "localhost.evil.example", "evillocalhost", "localhost2", "[::2]",
+                          "128.0.0.1"});
+}
+
+// Forms some resolvers read as 127.0.0.1 but that are names to the allow-list.
+TEST(HostAllowList, ShorthandIpv4FormsAreRefused) {
+  TestServer server;
+  expect_refused(server, {"127.1", "0x7f000001", "2130706433", "0177.0.0.1"});
+}
+
+TEST(HostAllowList, OtherMachinesAddressesAreRefused) {
+  TestServer server;
+  expect_refused(server, {"10.1.2.3", "192.168.0.7:8080", "[fd00::5]"});
+}
+
+TEST(HostAllowList, MalformedHostIsRefused) {
+  TestServer server;
+  expect_refused(server, {"[::1]evil", "[::1", "::1x", "localhost:http", "local host", "localhost:123456", "a/b"});
+}
 
 TEST(HostAllowList, MissingHostHeaderIsABadRequest) {
   TestServer server;
