@@ -126,7 +126,7 @@ std::vector<CommandSpec> serve_commands() {
            with_params({{"data", "DIR", "dataset folder (default: samples)"},
                         {"model", "PATH", "model file (default: samples/model/prime.pt when it exists)"},
                         {"host", "H", "address to bind (default 127.0.0.1: this machine only; any other needs a token)"},
-                        {"allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's (repeatable)", true},
+                        {"allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's", true},
                         {"token", "TOKEN", "require this access token, 16+ characters (PRIME_TOKEN does the same unseen by ps)"},
                         {"new-token", "", "require a random access token, printed once in the URL"},
                         {"port", "P", "TCP port (default 8080; 0 picks a free one)"},
