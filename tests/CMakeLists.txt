@@ -35,13 +35,14 @@ endif()
 add_test(NAME browser.workbench_page
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-artifacts/browser)
-set_tests_properties(browser.workbench_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(browser.workbench_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK chromium)
 # Token mode in the browser: `prime serve --new-token` on 127.0.0.1, the one-time URL, and
 # the page (scenes, prediction, downloads, links) working with the cookie it sets.
 add_test(NAME browser.token_mode
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test-artifacts/browser token_browser_test.mjs)
-set_tests_properties(browser.token_mode PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# One Chromium at a time: two at once on a 2-core runner miss their 30 s waits.
+set_tests_properties(browser.token_mode PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK chromium)
 
 # Serving off loopback without an access token: prime serve refuses to start and says how
 # (it would otherwise start and hang until the timeout).
