@@ -31,6 +31,9 @@ io::StateDetail state_detail(const ParsedArgs& args) {
   throw UsageError("--states expects none, feasible or all, got '" + v + "'");
 }
 
+constexpr double kMovingSpeed = 0.5;         // m/s
+constexpr double kMovingDisplacement = 1.0;  // m over the horizon
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -49,16 +52,58 @@ int generate_one(const ParsedArgs& args, const ParamSet& params) {
   return 0;
 }
 
+// Which recording a scene comes from, so that coverage is reported per source (a freeway
+// and an urban intersection fail in different ways).
+std::string source_name(const Scene& scene) {
+  if (scene.source.format == SourceFormat::Av2Forecasting) return "av2-forecasting";
+  if (scene.source.format == SourceFormat::Av2Sensor) return "av2-sensor";
+  if (scene.source.format == SourceFormat::CommonRoad) {
+    for (const auto& [prefix, name] : {std::pair{"USA_US101", "ngsim-us101"}, {"USA_Peach", "ngsim-peachtree"},
+                                       {"USA_Lanker", "ngsim-lankershim"}})
+      if (scene.id.rfind(prefix, 0) == 0) return name;
+    if (scene.id.find("DEU") != std::string::npos) return "commonroad-germany";
+  }
+  return to_string(scene.source.format);
+}
+
+json truth_audit_record(const TruthAudit& audit) {
+  if (!audit.available) return nullptr;
+  json failures = json::object();
+  for (const TruthFailure& f : audit.failures) failures[to_string(f.reason)] = {{"step", f.step}, {"worst", f.worst}};
+  return failures;
+}
+
+json miss_record(const MissDiagnosis& m) {
+  if (m.stage == MissStage::NotMissed) return nullptr;
+  json reaching = json::object();
+  for (RejectReason r : kRejectReasons)
+    if (m.reaching_by_reason[static_cast<std::size_t>(r)] > 0) reaching[to_string(r)] = m.reaching_by_reason[static_cast<std::size_t>(r)];
+  return {{"stage", to_string(m.stage)},
+          {"reason", m.stage == MissStage::Rejected ? json(to_string(m.reason)) : json(nullptr)},
+          {"reaching", m.reaching},
+          {"reaching_by_reason", reaching},
+          {"nearest_path_offset", m.stage == MissStage::NoLane ? json(nullptr) : json(m.nearest_path_offset)}};
+}
+
 // One sample's coverage numbers: the record that shard files hold and reports sum.
 json coverage_record(const Scene& scene, const PredictionSample& sample, std::size_t index, const GeneratorSettings& settings) {
   const CandidateSet set = generate_candidates(scene, sample, settings);
   json rejected = json::object();
   for (RejectReason r : kRejectReasons) rejected[to_string(r)] = set.rejected_by_reason[static_cast<std::size_t>(r)];
   const auto best = oracle(set, scene, sample);
+  // Stationary: neither the estimate nor the recorded future moves (a car waiting at a light
+  // that pulls away within the horizon is moving).
+  const Track& target = *scene.find_track(sample.target_id);
+  const bool moving = set.state.speed >= kMovingSpeed ||
+                      target.max_displacement(sample.t0, std::min(sample.last_step(), target.steps() - 1)) > kMovingDisplacement;
   return {{"index", index},
           {"scene", scene.id},
+          {"source", source_name(scene)},
           {"target", sample.target_id},
           {"t0", sample.t0},
+          {"moving", moving},
+          {"truth_rejected", truth_audit_record(set.truth)},
+          {"miss", miss_record(diagnose_miss(set, scene, sample, settings.sampling))},
           {"paths", set.paths.size()},
           {"reachable_paths", set.reachable_paths()},
           {"feasible", set.feasible.size()},
@@ -79,8 +124,27 @@ json coverage_report(const std::vector<json>& records) {
   std::map<std::string, std::size_t> reasons;
   for (RejectReason r : kRejectReasons) reasons[to_string(r)] = 0;
   std::map<std::string, std::size_t> failures;
+  std::size_t moving_without = 0, stationary = 0, stationary_without = 0, audited = 0, truth_rejected = 0;
+  std::map<std::string, std::size_t> truth_reasons, miss_stages, miss_reasons;
+  for (RejectReason r : kRejectReasons) truth_reasons[to_string(r)] = 0;
+  for (MissStage m : {MissStage::NoTruth, MissStage::NoLane, MissStage::NoPath, MissStage::NoProfile, MissStage::Rejected})
+    miss_stages[to_string(m)] = 0;
   for (const json& r : records) {
     try {
+      const bool moving = r.value("moving", true);
+      const bool none_feasible = r.at("feasible").get<std::size_t>() == 0;
+      stationary += !moving;
+      moving_without += moving && none_feasible;
+      stationary_without += !moving && none_feasible;
+      if (r.contains("truth_rejected") && !r["truth_rejected"].is_null()) {
+        ++audited;
+        truth_rejected += !r["truth_rejected"].empty();
+        for (const auto& [why, at] : r["truth_rejected"].items()) ++truth_reasons[why];
+      }
+      if (r.contains("miss") && !r["miss"].is_null()) {
+        ++miss_stages[r["miss"].at("stage").get<std::string>()];
+        if (!r["miss"].at("reason").is_null()) ++miss_reasons[r["miss"]["reason"].get<std::string>()];
+      }
       ++samples;
       paths += r.at("paths").get<double>();
       reachable += r.at("reachable_paths").get<double>();
@@ -108,7 +172,18 @@ json coverage_report(const std::vector<json>& records) {
       {"samples", samples},
       {"samples_with_paths", with_paths},
       {"samples_with_feasible", with_feasible},
+      {"stationary_samples", stationary},
+      {"moving_without_feasible", moving_without},
+      {"stationary_without_feasible", stationary_without},
       {"failures", failures},
+      // The checks run on the recorded future: samples whose truth they reject, per check.
+      {"truth_audited", audited},
+      {"truth_rejected", truth_rejected},
+      {"truth_rejected_share", audited ? static_cast<double>(truth_rejected) / static_cast<double>(audited) : 0.0},
+      {"truth_rejected_by_reason", truth_reasons},
+      // Oracle misses by the stage that lost the truth; for "rejected", by the check.
+      {"misses_by_stage", miss_stages},
+      {"misses_rejected_by_reason", miss_reasons},
       {"paths_per_target", paths / n},
       {"reachable_paths_per_target", reachable / n},
       {"feasible_per_target", feasible / n},
@@ -122,6 +197,23 @@ json coverage_report(const std::vector<json>& records) {
       {"time_per_target_ms_median", median(times)},
       {"candidates_per_ms", generator_ms > 0 ? candidates / generator_ms : 0.0},
   };
+}
+
+// The whole report, and the same numbers for every source apart.
+json coverage_report_by_source(const std::vector<json>& records) {
+  json report = coverage_report(records);
+  std::map<std::string, std::vector<json>> by_source;
+  for (const json& r : records) by_source[r.value("source", std::string("unknown"))].push_back(r);
+  json sources = json::object();
+  for (const auto& [name, subset] : by_source) sources[name] = coverage_report(subset);
+  report["sources"] = sources;
+  return report;
+}
+
+void print_reason_counts(const char* label, const json& counts) {
+  std::printf("%-24s", label);
+  for (const auto& [why, count] : counts.items()) std::printf(" %s=%zu", why.c_str(), count.get<std::size_t>());
+  std::printf("\n");
 }
 
 int print_coverage(const ParsedArgs& args, const json& report) {
@@ -146,6 +238,22 @@ int print_coverage(const ParsedArgs& args, const json& report) {
               report["candidates_per_ms"].get<double>());
   for (const auto& [why, count] : report["failures"].items())
     std::printf("no candidates: %-40s %zu\n", why.c_str(), count.get<std::size_t>());
+  std::printf("no feasible candidate   %zu moving, %zu stationary (of %zu stationary samples)\n",
+              report["moving_without_feasible"].get<std::size_t>(), report["stationary_without_feasible"].get<std::size_t>(),
+              report["stationary_samples"].get<std::size_t>());
+  std::printf("truth rejected          %zu of %zu audited samples (%.2f %%), per check (a sample may count twice):\n",
+              report["truth_rejected"].get<std::size_t>(), report["truth_audited"].get<std::size_t>(),
+              100.0 * report["truth_rejected_share"].get<double>());
+  print_reason_counts("  truth rejected by", report["truth_rejected_by_reason"]);
+  print_reason_counts("misses by stage", report["misses_by_stage"]);
+  print_reason_counts("  rejected misses by", report["misses_rejected_by_reason"]);
+  if (report.contains("sources")) {
+    std::printf("%-22s %7s %9s %8s %9s %10s\n", "per source", "samples", "moving-0", "oracleMR", "truth-rej", "cv-fallback");
+    for (const auto& [name, r] : report["sources"].items())
+      std::printf("%-22s %7zu %9zu %7.2f%% %8.2f%% %10zu\n", name.c_str(), r["samples"].get<std::size_t>(),
+                  r["moving_without_feasible"].get<std::size_t>(), 100.0 * r["oracle_MR"].get<double>(),
+                  100.0 * r["truth_rejected_share"].get<double>(), r["samples"].get<std::size_t>() - r["samples_with_feasible"].get<std::size_t>());
+  }
   return 0;
 }
 
@@ -157,7 +265,7 @@ int generate_stats(const ParsedArgs& args, const ParamSet& params) {
     std::cerr << "generate: merged " << merged.records.size() << " records of " << merged.shards << " shards\n";
     json report{{"data", merged.run.at("data")}, {"setting", merged.run.at("setting")},
                 {"shard", "merged " + std::to_string(merged.shards) + " shards"}};
-    report.update(coverage_report(merged.records));
+    report.update(coverage_report_by_source(merged.records));
     return print_coverage(args, report);
   }
   const std::string root = args.require("data");
@@ -184,7 +292,7 @@ int generate_stats(const ParsedArgs& args, const ParamSet& params) {
       "generate");
   if (shard_out) std::cerr << "generate: wrote " << shard_out->finish() << "\n";
   json report{{"data", root}, {"setting", run["setting"]}, {"shard", filter.shard.text()}};
-  report.update(coverage_report(records));
+  report.update(coverage_report_by_source(records));
   return print_coverage(args, report);
 }
 

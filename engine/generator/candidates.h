@@ -22,6 +22,13 @@ struct SamplingSettings {
   std::size_t offset_count = 9;  // end offsets of the quintic lateral profiles
   double lane_width = 5.0;       // d_lane: end offsets within [-d_lane/2, d_lane/2]
   double dt = 0.1;               // time step of the sampled states
+  // Below this speed the lateral profiles are quintics in arc length, d(s), not in time
+  // (Werling et al. 2010): a car pulling away or stopping changes lane over the distance it
+  // drives, not over the seconds it waits.
+  double low_speed = 3.0;
+  // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
+  // gets the fallback reference from its own state (path_search.h).
+  bool state_fallback = true;
 
   static std::vector<ParamSpec> param_specs();
   static SamplingSettings from(const ParamSet& params);
@@ -47,6 +54,8 @@ constexpr std::array<RejectReason, 7> kRejectReasons = {
     RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
     RejectReason::Speed,   RejectReason::Acceleration, RejectReason::Curvature};
 const char* to_string(RejectReason r);
+// Backwards faster than this (m/s along the path, or against the heading) is reverse driving.
+constexpr double kReverseSpeed = 0.05;
 bool is_environmental(RejectReason r);
 
 struct TrajectoryState {
@@ -71,12 +80,35 @@ struct Candidate {
 struct PathSummary {
   std::vector<LaneId> lanes;
   LaneId root = 0;
+  PathOrigin origin = PathOrigin::Lanes;
+  bool arc_length_lateral = false;  // lateral profiles d(s) (low speed) rather than d(t)
   double target_s = 0.0;
   std::size_t feasible = 0;
   std::size_t rejected = 0;
   // A path none of whose candidates survives is unreachable: it stays here, with its
   // rejected candidates, so users can see why, but gives nothing to the evaluator.
   bool reachable() const { return feasible > 0; }
+};
+
+// The generator's checks run on what the driver really did (see truth_audit.h): one entry
+// per check that rejects the recorded future, at its first failing step (index as in
+// Candidate::states: 0 is t0 + 1), with the worst value over the horizon and the limit.
+struct TruthFailure {
+  RejectReason reason = RejectReason::None;
+  int step = -1;
+  double t = 0.0;  // seconds after t0 of that step
+  double worst = 0.0;
+  double limit = 0.0;
+};
+struct TruthAudit {
+  bool available = false;  // false where the future is not recorded in full (test splits, gaps)
+  std::vector<TruthFailure> failures;  // in the order the checks run
+  bool rejected() const { return !failures.empty(); }
+  const TruthFailure* find(RejectReason r) const {
+    for (const auto& f : failures)
+      if (f.reason == r) return &f;
+    return nullptr;
+  }
 };
 
 struct GeneratorSettings {
@@ -100,12 +132,19 @@ struct CandidateSet {
   std::vector<Candidate> rejected;
   std::array<std::size_t, kRejectReasons.size() + 1> rejected_by_reason{};  // indexed by RejectReason
   std::string failure;  // why there is no candidate at all, if so
+  std::string lane_failure;  // why the lane graph gave no path, if so (the fallback may still)
+  // False where the target itself is off the known road surface (parking lot, cropped map):
+  // then no candidate is rejected as off-road, since the map cannot tell.
+  bool road_surface_checked = true;
+  // Diagnostics only (never an input of the evaluator): the same checks on the ground truth.
+  TruthAudit truth;
   struct Timing {
     double estimate_ms = 0, paths_ms = 0, sampling_ms = 0, total_ms = 0;
   } timing;
 
   std::size_t total_candidates() const { return feasible.size() + rejected.size(); }
   std::size_t reachable_paths() const;
+  bool uses_state_fallback() const;
 };
 
 // Runs the whole generator G for one sample. Never throws for bad scene data: a target

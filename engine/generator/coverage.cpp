@@ -54,4 +54,64 @@ std::optional<OracleResult> oracle(const CandidateSet& set, const Scene& scene, 
   return best;
 }
 
+const char* to_string(MissStage s) {
+  switch (s) {
+    case MissStage::NotMissed: return "not_missed";
+    case MissStage::NoTruth: return "no_truth";
+    case MissStage::NoLane: return "no_lane";
+    case MissStage::NoPath: return "no_path";
+    case MissStage::NoProfile: return "no_profile";
+    case MissStage::Rejected: return "rejected";
+  }
+  return "unknown";
+}
+
+MissDiagnosis diagnose_miss(const CandidateSet& set, const Scene& scene, const PredictionSample& sample,
+                            const SamplingSettings& sampling, double miss_threshold) {
+  MissDiagnosis out;
+  const Track* target = scene.find_track(sample.target_id);
+  const std::size_t last = sample.last_step();
+  if (!target || last >= target->steps() || !target->valid[last]) {
+    out.stage = MissStage::NoTruth;
+    return out;
+  }
+  const auto best = oracle(set, scene, sample, miss_threshold);
+  if (best && !best->miss) return out;
+  const Vec2 gt_end = target->position[last];
+  if (set.paths.empty()) {
+    out.stage = MissStage::NoLane;
+    return out;
+  }
+  bool held = false;
+  out.nearest_path_offset = 1e300;
+  for (const LanePath& path : set.references) {
+    const double d = std::abs(path.reference.project(gt_end).d);
+    out.nearest_path_offset = std::min(out.nearest_path_offset, d);
+    held = held || d <= 0.5 * sampling.lane_width + miss_threshold;
+  }
+  if (!held) {
+    out.stage = MissStage::NoPath;
+    return out;
+  }
+  const double horizon = scene.dt * static_cast<double>(sample.future_steps);
+  for (const auto* group : {&set.feasible, &set.rejected})
+    for (const Candidate& c : *group)
+      if ((position_at(c, horizon) - gt_end).norm() <= miss_threshold) {
+        ++out.reaching;
+        ++out.reaching_by_reason[static_cast<std::size_t>(c.reason)];
+      }
+  if (out.reaching == 0) {
+    out.stage = MissStage::NoProfile;
+    return out;
+  }
+  out.stage = MissStage::Rejected;
+  std::size_t most = 0;
+  for (RejectReason r : kRejectReasons)
+    if (out.reaching_by_reason[static_cast<std::size_t>(r)] > most) {
+      most = out.reaching_by_reason[static_cast<std::size_t>(r)];
+      out.reason = r;
+    }
+  return out;
+}
+
 }  // namespace prime

@@ -27,4 +27,23 @@ struct OracleResult {
 std::optional<OracleResult> oracle(const CandidateSet& set, const Scene& scene, const PredictionSample& sample,
                                    double miss_threshold = 2.0);
 
+// Which stage of the generator lost the truth of a sample whose oracle misses, in the order
+// the stages run: no lane associated (no reference path at all), no path along the lanes
+// the truth drives (its endpoint lies outside every path's sampled lateral band, widened by
+// the miss threshold), a path holds it but no sampled profile ends within the threshold,
+// or every candidate that does is rejected (`reason`: the most common check among them).
+enum class MissStage { NotMissed, NoTruth, NoLane, NoPath, NoProfile, Rejected };
+const char* to_string(MissStage s);
+
+struct MissDiagnosis {
+  MissStage stage = MissStage::NotMissed;
+  RejectReason reason = RejectReason::None;  // for Rejected
+  std::size_t reaching = 0;                  // candidates ending within the threshold
+  std::array<std::size_t, kRejectReasons.size() + 1> reaching_by_reason{};
+  double nearest_path_offset = 0.0;  // |d| of the truth's endpoint on the nearest path, m
+};
+
+MissDiagnosis diagnose_miss(const CandidateSet& set, const Scene& scene, const PredictionSample& sample,
+                            const SamplingSettings& sampling, double miss_threshold = 2.0);
+
 }  // namespace prime

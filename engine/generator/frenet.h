@@ -43,10 +43,32 @@ bool cartesian_to_frenet(const ReferencePoint& ref, const CartesianState& state,
 // of every candidate, and inlining lets the sampler's loop keep the reference in registers.
 // Notation: d' and d'' are derivatives of d with respect to s (not time); the time
 // derivatives follow from d_d = d' s_d and d_dd = d'' s_d^2 + d' s_dd.
-inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st, CartesianState& out) {
-  const double one_minus = 1.0 - ref.kappa * st.d;
+// The same conversion from the lateral offset as a function of arc length: d, its slope
+// d' = dd/ds and its bend d'' = d^2d/ds^2 (Werling et al. 2010 at low speed). Heading and
+// curvature then depend on the path alone, so a vanishing speed cannot blow them up.
+inline bool frenet_to_cartesian_arc(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp,
+                                    double dpp, CartesianState& out) {
+  const double one_minus = 1.0 - ref.kappa * d;
   if (!(one_minus > 1e-6)) return false;
   const double cos_r = ref.cos_heading, sin_r = ref.sin_heading;
+  // delta = atan2(d', 1 - kappa_r d) with one_minus > 0, so cos and tan follow without trig.
+  const double hyp = std::sqrt(one_minus * one_minus + dp * dp);
+  const double cos_delta = one_minus / hyp;
+  const double tan_delta = dp / one_minus;
+  const double delta = fast_atan(tan_delta);
+  const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
+
+  out.position = ref.position + d * Vec2(-sin_r, cos_r);
+  out.heading = wrap_angle(ref.heading + delta);
+  out.kappa = (((dpp + kappa_r_d_prime * tan_delta) * cos_delta * cos_delta) / one_minus + ref.kappa) *
+              cos_delta / one_minus;
+  out.speed = std::abs(s_d) * hyp;
+  const double delta_prime = one_minus / cos_delta * out.kappa - ref.kappa;
+  out.accel = s_dd * one_minus / cos_delta + s_d * s_d / cos_delta * (dp * delta_prime - kappa_r_d_prime);
+  return true;
+}
+
+inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st, CartesianState& out) {
   // d' from time derivatives; a (nearly) stopped vehicle has no defined lateral slope, and
   // by continuity of the sampled profiles it moves along the path.
   const double s_d = st.s_d;
@@ -55,20 +77,8 @@ inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st
     dp = st.d_d / s_d;
     dpp = (st.d_dd - dp * st.s_dd) / (s_d * s_d);
   }
-  // delta = atan2(d', 1 - kappa_r d) with one_minus > 0, so cos and tan follow without trig.
-  const double hyp = std::sqrt(one_minus * one_minus + dp * dp);
-  const double cos_delta = one_minus / hyp;
-  const double tan_delta = dp / one_minus;
-  const double delta = fast_atan(tan_delta);
-  const double kappa_r_d_prime = ref.dkappa * st.d + ref.kappa * dp;
-
-  out.position = ref.position + st.d * Vec2(-sin_r, cos_r);
-  out.heading = wrap_angle(ref.heading + delta);
-  out.kappa = (((dpp + kappa_r_d_prime * tan_delta) * cos_delta * cos_delta) / one_minus + ref.kappa) *
-              cos_delta / one_minus;
-  out.speed = std::sqrt(one_minus * one_minus * s_d * s_d + st.d_d * st.d_d);
-  const double delta_prime = one_minus / cos_delta * out.kappa - ref.kappa;
-  out.accel = st.s_dd * one_minus / cos_delta + s_d * s_d / cos_delta * (dp * delta_prime - kappa_r_d_prime);
+  if (!frenet_to_cartesian_arc(ref, s_d, st.s_dd, st.d, dp, dpp, out)) return false;
+  out.speed = std::sqrt((1.0 - ref.kappa * st.d) * (1.0 - ref.kappa * st.d) * s_d * s_d + st.d_d * st.d_d);
   return true;
 }
 

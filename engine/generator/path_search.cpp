@@ -20,6 +20,7 @@ std::vector<ParamBinding<PathSearchSettings>> path_bindings() {
       {"paths.neighbour_roots", &S::neighbour_roots, 0, 1, 1, "bool", "Also start on same-direction neighbours of the roots, so lane changes have a path"},
       {"paths.duplicate_m", &S::duplicate_m, 0.0, 5.0, 0.1, "m", "Paths whose centerlines ahead stay this close on average count as one"},
       {"paths.max_paths", &S::max_paths, 1.0, 200.0, 1.0, "count", "Cap on reference paths per target"},
+      {"paths.polygon_roots", &S::polygon_roots, 0, 1, 1, "bool", "Lanes whose polygon holds the target are roots too, however far their centerline"},
   };
 }
 }  // namespace
@@ -27,9 +28,28 @@ std::vector<ParamBinding<PathSearchSettings>> path_bindings() {
 std::vector<ParamSpec> PathSearchSettings::param_specs() { return specs_of(path_bindings()); }
 PathSearchSettings PathSearchSettings::from(const ParamSet& params) { return settings_from(params, path_bindings()); }
 
+const char* to_string(PathOrigin o) { return o == PathOrigin::Lanes ? "lanes" : "estimated_state"; }
+
 namespace {
 
 constexpr std::size_t kMaxSequencesPerRoot = 64;
+// Lane polygons are searched among lanes whose centerline passes this close.
+constexpr double kPolygonSearchRadius = 10.0;
+
+// The lane's polygon: left boundary, then the right boundary reversed (even-odd rule).
+bool inside_lane(const LaneSegment& lane, const Vec2& p) {
+  if (lane.left_boundary.size() < 2 || lane.right_boundary.size() < 2) return false;
+  Polyline ring = lane.left_boundary;
+  ring.insert(ring.end(), lane.right_boundary.rbegin(), lane.right_boundary.rend());
+  bool inside = false;
+  for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+    const Vec2& a = ring[i];
+    const Vec2& b = ring[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
 
 bool drivable(const LaneSegment& lane) { return lane.type == LaneType::Vehicle || lane.type == LaneType::Bus; }
 
@@ -136,9 +156,13 @@ PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double h
   }
   const double max_heading = settings.root_heading_deg * std::numbers::pi / 180.0;
   std::vector<LaneId> roots;
-  for (const LaneHit& hit : map.lanes_within(position, settings.root_radius_m)) {
+  bool any_near = false;  // a lane near or around the target, whatever its heading
+  const double search_radius = settings.polygon_roots ? std::max(settings.root_radius_m, kPolygonSearchRadius) : settings.root_radius_m;
+  for (const LaneHit& hit : map.lanes_within(position, search_radius)) {
     const LaneSegment* lane = map.find(hit.id);
-    if (drivable(*lane) && std::abs(wrap_angle(hit.heading - heading)) <= max_heading) roots.push_back(hit.id);
+    const bool near = hit.distance <= settings.root_radius_m || (settings.polygon_roots && inside_lane(*lane, position));
+    any_near = any_near || near;
+    if (near && drivable(*lane) && std::abs(wrap_angle(hit.heading - heading)) <= max_heading) roots.push_back(hit.id);
   }
   if (settings.neighbour_roots) {
     const std::size_t direct = roots.size();
@@ -155,9 +179,8 @@ PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double h
   if (roots.empty()) {
     char radius[32];
     std::snprintf(radius, sizeof radius, "%.1f", settings.root_radius_m);
-    result.failure = map.lanes_within(position, settings.root_radius_m).empty()
-                         ? "no lane within " + std::string(radius) + " m"
-                         : "no nearby lane has a compatible heading";
+    result.failure = !any_near ? "no lane within " + std::string(radius) + " m or around the target"
+                               : "no nearby lane has a compatible heading";
     return result;
   }
 
@@ -226,6 +249,35 @@ PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double h
   }
   if (result.paths.empty()) result.failure = "no usable reference path";
   return result;
+}
+
+LanePath state_reference_path(const Vec2& position, double heading, double speed, double yaw_rate,
+                              double max_curvature, const PathSearchSettings& settings) {
+  // Curvature from the turn rate; a nearly stopped target has no usable turn rate.
+  double kappa = speed > 1e-3 ? yaw_rate / speed : 0.0;
+  kappa = std::clamp(kappa, -max_curvature, max_curvature);
+  constexpr double kStep = 1.0;
+  const double turn_length = std::abs(kappa) > 1e-9 ? 0.5 * std::numbers::pi / std::abs(kappa) : 0.0;
+  Polyline line;
+  const Vec2 back_dir(std::cos(heading), std::sin(heading));
+  for (double s = -settings.backward_m; s < 0.0; s += kStep) line.push_back(position + s * back_dir);
+  Vec2 p = position;
+  double h = heading;
+  line.push_back(p);
+  for (double s = kStep; s <= settings.forward_m + 1e-9; s += kStep) {
+    // Exact arc over each step (midpoint heading), straight once a quarter turn is done.
+    const double k = s <= turn_length ? kappa : 0.0;
+    const double mid = h + 0.5 * k * kStep;
+    p += kStep * Vec2(std::cos(mid), std::sin(mid));
+    h += k * kStep;
+    line.push_back(p);
+  }
+  LanePath path;
+  path.origin = PathOrigin::EstimatedState;
+  // No smoothing: the arc is smooth already, and smoothing would flatten its start.
+  path.reference = ReferencePath::from_polyline(line, 0.25, 0.0);
+  path.target_s = path.reference.project(position).s;
+  return path;
 }
 
 }  // namespace prime

@@ -18,14 +18,23 @@ struct PathSearchSettings {
   bool neighbour_roots = true;  // also start on same-direction neighbours (lane changes)
   double duplicate_m = 0.5;     // paths whose centerlines stay this close ahead are one
   std::size_t max_paths = 24;
+  // Lanes whose polygon holds the target (and whose heading is compatible) are roots too,
+  // however far their centerline: wide lanes, lanes in an intersection.
+  bool polygon_roots = true;
 
   static std::vector<ParamSpec> param_specs();
   static PathSearchSettings from(const ParamSet& params);
 };
 
+// Where a reference path comes from: the lane graph, or (for targets off it: parking lots,
+// inside intersections, map gaps, cropped maps) the estimated state itself.
+enum class PathOrigin { Lanes, EstimatedState };
+const char* to_string(PathOrigin o);
+
 struct LanePath {
   std::vector<LaneId> lanes;  // backward part, root, forward part, in driving order
   LaneId root = 0;
+  PathOrigin origin = PathOrigin::Lanes;
   ReferencePath reference;
   double target_s = 0.0;  // the target's projection on the reference
 };
@@ -41,5 +50,12 @@ struct PathSearchResult {
 // sequence that fits the target's past best.
 PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double heading,
                               const std::vector<Vec2>& history, const PathSearchSettings& settings);
+
+// The fallback reference from the estimated state: straight behind the target for D_B, then
+// ahead along its heading with the curvature its turn rate gives (yaw_rate / speed, capped
+// at `max_curvature`) until it has turned a quarter circle, straight after that, for D_F.
+// No lanes; origin EstimatedState.
+LanePath state_reference_path(const Vec2& position, double heading, double speed, double yaw_rate,
+                              double max_curvature, const PathSearchSettings& settings);
 
 }  // namespace prime

@@ -17,6 +17,13 @@ json reasons_json(const CandidateSet& set) {
 }
 }  // namespace
 
+json truth_audit_json(const TruthAudit& audit) {
+  json failures = json::array();
+  for (const TruthFailure& f : audit.failures)
+    failures.push_back({{"reason", to_string(f.reason)}, {"step", f.step}, {"t", r3(f.t)}, {"worst", r5(f.worst)}, {"limit", r5(f.limit)}});
+  return {{"available", audit.available}, {"rejected", audit.rejected()}, {"failures", failures}};
+}
+
 json candidate_json(const Candidate& c, bool with_states) {
   json j{{"path", c.path},
          {"speed_index", c.speed_index},
@@ -85,6 +92,7 @@ json candidate_set_json(const CandidateSet& set, StateDetail detail, const std::
             {{"estimate", r3(set.timing.estimate_ms)}, {"paths", r3(set.timing.paths_ms)},
              {"sampling", r3(set.timing.sampling_ms)}, {"total", r3(set.timing.total_ms)}}}};
   if (!set.failure.empty()) out["failure"] = set.failure;
+  out["truth_audit"] = truth_audit_json(set.truth);
   if (oracle) {
     out["oracle"] = {{"candidate", oracle->index}, {"ade", r3(oracle->ade)}, {"fde", r3(oracle->fde)}, {"miss", oracle->miss}};
   }

@@ -16,5 +16,8 @@ enum class StateDetail { None, Feasible, All };  // which candidates carry their
 nlohmann::json candidate_set_json(const CandidateSet& set, StateDetail detail,
                                   const std::optional<OracleResult>& oracle);
 nlohmann::json candidate_json(const Candidate& c, bool with_states);
+// {"available", "rejected", "failures": [{"reason", "step", "t", "worst", "limit"}]}: which
+// of the generator's checks reject the recorded future, at which step (t seconds after t0).
+nlohmann::json truth_audit_json(const TruthAudit& audit);
 
 }  // namespace prime::io

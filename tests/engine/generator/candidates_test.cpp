@@ -91,6 +91,7 @@ TEST(Candidates, TooSharpTurnIsRejectedForCurvature) {
   GeneratorSettings settings = defaults();
   settings.constraints.environment = false;
   settings.sampling.offset_count = 1;
+  settings.sampling.state_fallback = false;  // the lane path alone
   const CandidateSet set = generate_candidates(scene, sample_at_19(), settings);
   ASSERT_GT(set.total_candidates(), 0u) << set.failure;
   EXPECT_TRUE(set.feasible.empty());
@@ -165,11 +166,16 @@ TEST(Candidates, BadTargetsGiveAReasonNotACrash) {
   const Polyline line = straight_line({0, 0}, {200, 0});
   auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, line)}, std::vector<DrivableArea>{});
   const GeneratorSettings settings = defaults();
-  {  // off the map
+  {  // off the map: no lane path, so candidates on the fallback from its own state
     Scene scene = scene_on_path(map, straight_line({0, 50}, {200, 50}), 10.0, 30.0);
     const CandidateSet set = generate_candidates(scene, sample_at_19(), settings);
-    EXPECT_TRUE(set.feasible.empty());
-    EXPECT_NE(set.failure.find("no lane within"), std::string::npos) << set.failure;
+    EXPECT_TRUE(set.uses_state_fallback());
+    EXPECT_NE(set.lane_failure.find("no lane within"), std::string::npos) << set.lane_failure;
+    GeneratorSettings no_fallback = settings;
+    no_fallback.sampling.state_fallback = false;
+    const CandidateSet bare = generate_candidates(scene, sample_at_19(), no_fallback);
+    EXPECT_TRUE(bare.feasible.empty());
+    EXPECT_NE(bare.failure.find("no lane within"), std::string::npos) << bare.failure;
   }
   {  // stationary target: still on its lane, candidates from rest
     Scene scene = scene_on_path(map, line, 0.0, 30.0);

@@ -1,0 +1,173 @@
+// Low speed (lateral profiles in arc length) and targets off the lane graph (a reference
+// from the estimated state), on hand-made scenes described where they are built.
+#include "generator/candidates.h"
+#include "generator/coverage.h"
+#include "engine/generator/test_scenes.h"
+#include "params/catalog.h"
+
+#include <gtest/gtest.h>
+
+namespace prime {
+namespace {
+
+using testing::arc;
+using testing::lane_along;
+using testing::sample_at_19;
+using testing::straight_line;
+
+GeneratorSettings defaults() { return GeneratorSettings::from(default_params()); }
+
+// One straight lane along y = 0 from x = -50 to 250, road 20 m either side.
+std::shared_ptr<const LaneMap> straight_map(double half_width = 1.75) {
+  const Polyline line = straight_line({-50, 0}, {250, 0});
+  return std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, line, half_width)},
+                                         std::vector<DrivableArea>{{1, {{-60, -20}, {260, -20}, {260, 20}, {-60, 20}}}});
+}
+
+// A target at (x0, y0) heading along +x, creeping at `speed` over the history, then
+// accelerating at 2 m/s^2 along the lane: a car pulling away.
+Scene pulling_away(double y0, double speed) {
+  Scene scene;
+  scene.id = "hand-made";
+  scene.map = straight_map();
+  scene.dt = 0.1;
+  scene.num_steps = 50;
+  Track t;
+  t.id = "target";
+  t.type = AgentType::Vehicle;
+  double x = 10.0 - speed * 1.9;
+  for (std::size_t k = 0; k < 50; ++k) {
+    const double v = k <= 19 ? speed : speed + 2.0 * 0.1 * static_cast<double>(k - 19);
+    if (k > 0) x += v * 0.1;
+    t.position.emplace_back(x, y0);
+    t.heading.push_back(0.0);
+    t.velocity.emplace_back(v, 0.0);
+    t.valid.push_back(1);
+  }
+  t.has_heading = true;
+  scene.tracks.push_back(t);
+  return scene;
+}
+
+std::size_t feasible_changing_lane(const CandidateSet& set, double d0) {
+  std::size_t n = 0;
+  for (const Candidate& c : set.feasible) n += std::abs(c.end_offset - d0) > 1.0;
+  return n;
+}
+
+TEST(LowSpeed, ACarPullingAwayOffCentreGetsFeasibleCandidatesAndKeepsItsOffset) {
+  // The case: 0.27 m/s, 0.3 m off the lane's centre.
+  const Scene scene = pulling_away(0.3, 0.27);
+  const GeneratorSettings s = defaults();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), s);
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  ASSERT_EQ(set.paths.size(), 1u);
+  EXPECT_TRUE(set.paths[0].arc_length_lateral);
+  // The current offset is one of the end offsets, and keeping it is feasible.
+  bool keeps = false;
+  for (const Candidate& c : set.feasible) keeps = keeps || std::abs(c.end_offset - set.feasible.front().states.front().d) < 0.05;
+  EXPECT_TRUE(keeps);
+  // No reverse, no curvature beyond the limit anywhere, stopping or starting.
+  for (const Candidate& c : set.feasible)
+    for (const TrajectoryState& st : c.states) {
+      ASSERT_LE(std::abs(st.kappa), s.constraints.max_curvature);
+      ASSERT_GE(st.speed, 0.0);
+    }
+  // d(s) spreads a lane change over the distance driven; d(t) bends hard while the car
+  // still creeps, so in time no candidate moves a metre sideways.
+  GeneratorSettings in_time = s;
+  in_time.sampling.low_speed = 0.0;
+  const CandidateSet timed = generate_candidates(scene, sample_at_19(), in_time);
+  EXPECT_FALSE(timed.paths[0].arc_length_lateral);
+  EXPECT_GT(feasible_changing_lane(set, 0.3), 0u);
+  EXPECT_EQ(feasible_changing_lane(timed, 0.3), 0u);
+  EXPECT_GT(set.feasible.size(), timed.feasible.size());
+  // And the truth (straight on at 0.3 m, accelerating) is covered.
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_LT(best->fde, 1.0);
+}
+
+TEST(LowSpeed, AStandingCarGetsCandidatesThatStayPhysical) {
+  const Scene scene = pulling_away(-0.4, 0.0);
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  for (const Candidate& c : set.feasible) {
+    double s_prev = set.paths[c.path].target_s;
+    for (const TrajectoryState& st : c.states) {
+      EXPECT_GE(st.s, s_prev - 1e-9);  // never backwards
+      s_prev = st.s;
+      EXPECT_TRUE(std::isfinite(st.kappa));
+    }
+  }
+}
+
+// A target driving a circle of radius 25 m around (0, 60) at 8 m/s, off the road surface.
+Scene circling_off_the_map() {
+  Scene scene;
+  scene.id = "hand-made";
+  scene.map = straight_map();
+  scene.dt = 0.1;
+  scene.num_steps = 50;
+  Track t;
+  t.id = "target";
+  t.type = AgentType::Vehicle;
+  const double R = 25.0, v = 8.0;
+  for (std::size_t k = 0; k < 50; ++k) {
+    const double a = -0.5 * std::numbers::pi + v * 0.1 * (static_cast<double>(k) - 19.0) / R;
+    t.position.emplace_back(R * std::cos(a), 60.0 + R * std::sin(a));
+    t.heading.push_back(a + 0.5 * std::numbers::pi);
+    t.velocity.emplace_back(-v * std::sin(a), v * std::cos(a));
+    t.valid.push_back(1);
+  }
+  t.has_heading = true;
+  scene.tracks.push_back(t);
+  return scene;
+}
+
+TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {
+  const Scene scene = circling_off_the_map();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  EXPECT_TRUE(set.failure.empty());
+  EXPECT_NE(set.lane_failure.find("no lane within"), std::string::npos) << set.lane_failure;
+  ASSERT_EQ(set.paths.size(), 1u);
+  EXPECT_EQ(set.paths[0].origin, PathOrigin::EstimatedState);
+  EXPECT_TRUE(set.uses_state_fallback());
+  EXPECT_TRUE(set.paths[0].lanes.empty());
+  // Off the known road surface the map cannot judge off-road.
+  EXPECT_FALSE(set.road_surface_checked);
+  EXPECT_NEAR(set.state.yaw_rate, 8.0 / 25.0, 0.03);
+  // The arc follows the turn: its curvature near the target is 1 / 25.
+  const ReferencePoint r = set.references[0].reference.at(set.paths[0].target_s + 5.0);
+  EXPECT_NEAR(r.kappa, 1.0 / 25.0, 0.005);
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_FALSE(best->miss) << best->fde;
+  // Switched off, the target has nothing, as before.
+  GeneratorSettings off = defaults();
+  off.sampling.state_fallback = false;
+  EXPECT_TRUE(generate_candidates(scene, sample_at_19(), off).feasible.empty());
+}
+
+TEST(LaneAssociation, ATargetInsideAWideLanePolygonFindsItsLane) {
+  // An 9 m wide lane (a bus bay, a wide urban lane): the target drives 3.5 m from its
+  // centerline, farther than the 2.5 m root radius, but inside the lane.
+  Scene scene = pulling_away(3.5, 10.0);
+  scene.map = straight_map(4.5);
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_EQ(set.paths.size(), 1u) << set.lane_failure;
+  EXPECT_EQ(set.paths[0].origin, PathOrigin::Lanes);
+  // Against the lane's direction it is not associated.
+  Scene wrong_way = scene;
+  for (std::size_t k = 0; k < 50; ++k) {
+    wrong_way.tracks[0].position[k].x() = 200.0 - scene.tracks[0].position[k].x();
+    wrong_way.tracks[0].heading[k] = std::numbers::pi;
+  }
+  const CandidateSet other = generate_candidates(wrong_way, sample_at_19(), defaults());
+  EXPECT_NE(other.lane_failure.find("compatible heading"), std::string::npos) << other.lane_failure;
+  for (const PathSummary& p : other.paths) EXPECT_EQ(p.origin, PathOrigin::EstimatedState);
+}
+
+}  // namespace
+}  // namespace prime

@@ -1,0 +1,140 @@
+// The truth audit, the shared spline curvature and the miss taxonomy on hand-made scenes.
+#include "generator/coverage.h"
+#include "generator/feasibility.h"
+#include "generator/truth_audit.h"
+#include "engine/generator/test_scenes.h"
+#include "metrics/forecast_metrics.h"
+#include "params/catalog.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace prime {
+namespace {
+
+using testing::arc;
+using testing::lane_along;
+using testing::sample_at_19;
+using testing::scene_on_path;
+using testing::straight_line;
+
+GeneratorSettings defaults() { return GeneratorSettings::from(default_params()); }
+
+std::shared_ptr<const LaneMap> straight_map() {
+  const Polyline line = straight_line({-50, 0}, {250, 0});
+  return std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, line)},
+                                         std::vector<DrivableArea>{{1, {{-60, -30}, {260, -30}, {260, 30}, {-60, 30}}}});
+}
+
+TEST(SplineCurvature, EqualsTheBenchmarksAuditOnAnyPoints) {
+  // The O(n) solve must give the audit's number exactly, for every length the audit sees.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<double> scratch(4 * 64);
+  for (std::size_t n : {3u, 4u, 5u, 6u, 11u, 30u, 60u}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      Polyline pts;
+      for (std::size_t i = 0; i < n; ++i) pts.emplace_back(1.2 * static_cast<double>(i) + noise(rng), 0.1 * static_cast<double>(i * i) * 0.1 + noise(rng));
+      const SplineCurvatureMax fast = max_spline_curvature_of(pts.data(), n, scratch.data());
+      EXPECT_NEAR(fast.kappa, max_spline_curvature(pts), 1e-9 * std::max(1.0, fast.kappa)) << "n=" << n;
+    }
+  }
+  // A circle of radius 10 sampled every metre: 0.1 everywhere.
+  const Polyline circle = arc(10.0, 0.0, 3.0, 1.0);
+  EXPECT_NEAR(max_spline_curvature_of(circle.data(), circle.size(), scratch.data()).kappa, 0.1, 0.002);
+}
+
+TEST(TruthAudit, SteadyDrivingOnTheLanePassesEveryCheck) {
+  const Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
+  const TruthAudit audit = audit_truth(scene, sample_at_19(), defaults());
+  ASSERT_TRUE(audit.available);
+  EXPECT_FALSE(audit.rejected()) << to_string(audit.failures.front().reason);
+}
+
+TEST(TruthAudit, TheTruthOfATightTurnIsRejectedForCurvatureAtItsStep) {
+  // A car drives a circle of radius 2 m at 2 m/s from t0 on: curvature 0.5 > 0.33.
+  Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 2.0, 60.0);
+  Track& t = scene.tracks[0];
+  const Vec2 start = t.position[19];
+  for (std::size_t k = 20; k < 50; ++k) {
+    const double a = 2.0 * 0.1 * static_cast<double>(k - 19) / 2.0;  // angle = s / R
+    t.position[k] = start + Vec2(2.0 * std::sin(a), 2.0 * (1.0 - std::cos(a)));
+    t.heading[k] = a;
+  }
+  const TruthAudit audit = audit_truth(scene, sample_at_19(), defaults());
+  ASSERT_TRUE(audit.available);
+  const TruthFailure* f = audit.find(RejectReason::Curvature);
+  ASSERT_NE(f, nullptr);
+  EXPECT_GT(f->worst, 0.4);
+  EXPECT_NEAR(f->limit, 0.33, 1e-12);
+  EXPECT_GE(f->step, 0);
+  EXPECT_NEAR(f->t, 0.1 * (f->step + 1), 1e-12);
+  // The generator's own set carries the same audit, for the inspector.
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_NE(set.truth.find(RejectReason::Curvature), nullptr);
+  // The same drive with the limit raised above 0.5 passes.
+  GeneratorSettings loose = defaults();
+  loose.constraints.max_curvature = 0.8;
+  EXPECT_EQ(audit_truth(scene, sample_at_19(), loose).find(RejectReason::Curvature), nullptr);
+}
+
+TEST(TruthAudit, TooFastAndOffTheRoadAreNamed) {
+  GeneratorSettings s = defaults();
+  s.constraints.max_speed = 10.0;
+  const Scene fast = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
+  const TruthAudit a = audit_truth(fast, sample_at_19(), s);
+  ASSERT_NE(a.find(RejectReason::Speed), nullptr);
+  EXPECT_NEAR(a.find(RejectReason::Speed)->worst, 12.0, 0.2);
+  EXPECT_EQ(a.find(RejectReason::OffRoad), nullptr);
+  // Leaves the road surface (|y| > 30) in its future.
+  Scene off = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
+  for (std::size_t k = 40; k < 50; ++k) off.tracks[0].position[k].y() += 40.0;
+  const TruthAudit b = audit_truth(off, sample_at_19(), defaults());
+  ASSERT_NE(b.find(RejectReason::OffRoad), nullptr);
+  EXPECT_EQ(b.find(RejectReason::OffRoad)->step, 40 - 20);
+}
+
+TEST(TruthAudit, NoRecordedFutureMeansNotAvailable) {
+  Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
+  scene.tracks[0].valid[35] = 0;
+  EXPECT_FALSE(audit_truth(scene, sample_at_19(), defaults()).available);
+}
+
+TEST(MissTaxonomy, EachStageThatLosesTheTruthIsNamed) {
+  const GeneratorSettings s = defaults();
+  const Polyline line = straight_line({-50, 0}, {250, 0});
+  {  // hit: not a miss
+    const Scene scene = scene_on_path(straight_map(), line, 10.0, 60.0);
+    const CandidateSet set = generate_candidates(scene, sample_at_19(), s);
+    EXPECT_EQ(diagnose_miss(set, scene, sample_at_19(), s.sampling).stage, MissStage::NotMissed);
+  }
+  {  // the truth ends 12 m to the side of the only lane: no path holds it
+    Scene scene = scene_on_path(straight_map(), line, 10.0, 60.0);
+    for (std::size_t k = 20; k < 50; ++k) scene.tracks[0].position[k].y() += 12.0 * static_cast<double>(k - 19) / 30.0;
+    const CandidateSet set = generate_candidates(scene, sample_at_19(), s);
+    const MissDiagnosis m = diagnose_miss(set, scene, sample_at_19(), s.sampling);
+    EXPECT_EQ(m.stage, MissStage::NoPath);
+    EXPECT_NEAR(m.nearest_path_offset, 12.0, 0.1);
+  }
+  {  // on the lane, but 30 m further than any sampled speed reaches: no profile
+    Scene scene = scene_on_path(straight_map(), line, 10.0, 60.0);
+    scene.tracks[0].position[49].x() += 30.0;
+    const CandidateSet set = generate_candidates(scene, sample_at_19(), s);
+    EXPECT_EQ(diagnose_miss(set, scene, sample_at_19(), s.sampling).stage, MissStage::NoProfile);
+  }
+  {  // reachable only by braking harder than the limit: every reaching candidate rejected
+    Scene scene = scene_on_path(straight_map(), line, 20.0, 60.0);
+    scene.tracks[0].position[49].x() = scene.tracks[0].position[19].x() + 32.0;  // v ~ 1.3 m/s at T
+    GeneratorSettings strict = s;
+    strict.constraints.max_accel = 3.0;
+    const CandidateSet set = generate_candidates(scene, sample_at_19(), strict);
+    const MissDiagnosis m = diagnose_miss(set, scene, sample_at_19(), strict.sampling);
+    EXPECT_EQ(m.stage, MissStage::Rejected);
+    EXPECT_EQ(m.reason, RejectReason::Acceleration);
+    EXPECT_GT(m.reaching, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace prime
