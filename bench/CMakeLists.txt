@@ -4,7 +4,7 @@ add_executable(map_index_bench map_index_bench.cpp)
 target_link_libraries(map_index_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(map_index_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(generator_bench generator_bench.cpp)
+add_executable(generator_bench generator_bench.cpp legacy_generator.cpp)
 target_link_libraries(generator_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(generator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

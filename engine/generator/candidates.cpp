@@ -236,10 +236,13 @@ void check_constraints(Candidate& c, const LongitudinalProfile& lon, const LaneM
   } else {
     for (std::size_t k = 0; k < n; ++k) spline.points[k] = position_at(c, spline.audit_dt * static_cast<double>(k + 1));
   }
-  const SplineCurvatureMax worst = max_spline_curvature_of(points, n, spline.scratch.data());
-  if (worst.kappa > cs.max_curvature) {
-    // Report it at the candidate's own step nearest to the knot.
-    const double t = spline.audit_dt * static_cast<double>(worst.knot + 1);
+  double* kappa = spline.scratch.data() + 3 * n;
+  spline_curvature(points, n, kappa, spline.scratch.data());
+  std::size_t knot = 0;
+  while (knot < n && !(kappa[knot] > cs.max_curvature)) ++knot;
+  if (knot < n) {
+    // Reported at the candidate's own step nearest to the first knot over the limit.
+    const double t = spline.audit_dt * static_cast<double>(knot + 1);
     std::size_t k = 0;
     while (k + 1 < steps && c.states[k].t < t - 1e-9) ++k;
     reject(RejectReason::Curvature, k);
@@ -255,6 +258,7 @@ struct SampleContext {
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
+  LongitudinalProfile lon;
 };
 
 // Samples and checks every candidate on one path; appends the path, its summary and its
@@ -301,11 +305,15 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   const double v_hi = std::max(v_lo, std::min(sp.speed_cap, f0.s_d + sp.speed_span * T));
   const std::vector<double> speeds = linspace(v_lo, v_hi, sp.speed_count);
   const std::size_t path_index = out.paths.size();
+  LongitudinalProfile& lon = ctx.lon;  // reused: its buffers keep their capacity
   for (std::size_t i = 0; i < speeds.size(); ++i) {
     const QuarticPolynomial q = quartic_from_boundary(f0.s, f0.s_d, 0.0, speeds[i], 0.0, T);
-    LongitudinalProfile lon;
     lon.end_speed = speeds[i];
     lon.s0 = f0.s;
+    lon.s.clear();
+    lon.s_d.clear();
+    lon.s_dd.clear();
+    lon.ref.clear();
     for (double t : ctx.times) {
       lon.s.push_back(q.value(t));
       lon.s_d.push_back(q.d1(t));
@@ -363,7 +371,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, {}, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);

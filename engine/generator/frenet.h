@@ -78,7 +78,8 @@ inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st
     dpp = (st.d_dd - dp * st.s_dd) / (s_d * s_d);
   }
   if (!frenet_to_cartesian_arc(ref, s_d, st.s_dd, st.d, dp, dpp, out)) return false;
-  out.speed = std::sqrt((1.0 - ref.kappa * st.d) * (1.0 - ref.kappa * st.d) * s_d * s_d + st.d_d * st.d_d);
+  // |s_d| sqrt((1 - kappa_r d)^2 + d'^2) in general; a stopped car may still slide sideways.
+  if (!(std::abs(s_d) > 1e-6)) out.speed = std::abs(st.d_d);
   return true;
 }
 
