@@ -4,6 +4,8 @@
 #include "generator/frenet.h"
 #include "io/av2.h"
 #include "io/dataset.h"
+#include "io/read_error.h"
+#include "metrics/forecast_metrics.h"
 #include "params/catalog.h"
 #include "support/test_support.h"
 
@@ -55,8 +57,15 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
   std::size_t samples = 0, near_lane = 0, near_lane_with_paths = 0, misses = 0;
   double feasible = 0, paths = 0;
   std::map<std::string, std::size_t> failures;
+  std::size_t audit_failures = 0, checked = 0;
   for (const auto& entry : io::index_dataset(data.string()).scenes) {
-    const Scene scene = io::load_scene(entry);
+    Scene scene;
+    try {
+      scene = io::load_scene(entry);
+    } catch (const io::ReadError& e) {
+      std::printf("[ info ] skipped, unreadable: %s\n", e.what());  // the data holds one bad file on purpose
+      continue;
+    }
     for (const auto& sample : select_samples(scene, sample_settings).samples) {
       ++samples;
       const CandidateSet set = generate_candidates(scene, sample, settings);
@@ -77,9 +86,14 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
           ASSERT_LE(std::abs(st.accel), settings.constraints.max_accel);
           ASSERT_LE(std::abs(st.kappa), settings.constraints.max_curvature);
         }
+      // ... and the benchmark's cubic-spline audit, on the positions it will be scored at.
+      for (std::size_t i = 0; i < set.feasible.size(); i += 17, ++checked)
+        audit_failures += is_infeasible(positions_at_steps(set.feasible[i], sample.future_steps, scene.dt));
     }
   }
   ASSERT_GT(samples, 500u);
+  EXPECT_GT(checked, 1000u);
+  EXPECT_EQ(audit_failures, 0u) << "of " << checked << " feasible candidates fail the spline curvature audit";
   const double mr = static_cast<double>(misses) / static_cast<double>(samples);
   std::printf("[ info ] %zu samples: %.2f paths and %.1f feasible candidates per target, oracle MR %.2f %%\n", samples,
               paths / samples, feasible / samples, 100 * mr);
