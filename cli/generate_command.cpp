@@ -205,7 +205,12 @@ json coverage_report_by_source(const std::vector<json>& records) {
   std::map<std::string, std::vector<json>> by_source;
   for (const json& r : records) by_source[r.value("source", std::string("unknown"))].push_back(r);
   json sources = json::object();
-  for (const auto& [name, subset] : by_source) sources[name] = coverage_report(subset);
+  for (const auto& [name, subset] : by_source) {
+    json one = coverage_report(subset);
+    // Timings once, for the whole run: per source they would only repeat its noise.
+    for (const char* key : {"time_per_target_ms", "time_per_target_ms_median", "candidates_per_ms"}) one.erase(key);
+    sources[name] = one;
+  }
   report["sources"] = sources;
   return report;
 }

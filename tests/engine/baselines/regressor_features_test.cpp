@@ -103,6 +103,7 @@ TEST(RegressorFeatures, PathsStayWhenEveryCandidateIsRejected) {
   // A speed limit of 1 m/s rejects every candidate of a target doing 12 m/s.
   GeneratorSettings strict = default_generator();
   strict.constraints.max_speed = 1.0;
+  strict.sampling.state_fallback = false;  // the lane path alone, no fallback from the state
   const CandidateSet set = generate_candidates(road.scene, road.sample, strict);
   ASSERT_TRUE(set.feasible.empty());
   ASSERT_FALSE(set.rejected.empty());
