@@ -4,6 +4,8 @@
 #include "generator/frenet.h"
 #include "io/av2.h"
 #include "io/dataset.h"
+#include "io/read_error.h"
+#include "metrics/forecast_metrics.h"
 #include "params/catalog.h"
 #include "support/test_support.h"
 
@@ -55,7 +57,7 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
   std::size_t samples = 0, near_lane = 0, near_lane_with_paths = 0, misses = 0;
   double feasible = 0, paths = 0;
   std::map<std::string, std::size_t> failures;
-  std::size_t refused = 0;
+  std::size_t refused = 0, audit_failures = 0, checked = 0;
   for (const auto& entry : io::index_dataset(data.string()).scenes) {
     Scene scene;
     try {
@@ -85,10 +87,15 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
           ASSERT_LE(std::abs(st.accel), settings.constraints.max_accel);
           ASSERT_LE(std::abs(st.kappa), settings.constraints.max_curvature);
         }
+      // ... and the benchmark's cubic-spline audit, on the positions it will be scored at.
+      for (std::size_t i = 0; i < set.feasible.size(); i += 17, ++checked)
+        audit_failures += is_infeasible(positions_at_steps(set.feasible[i], sample.future_steps, scene.dt));
     }
   }
   ASSERT_GT(samples, 500u);
   EXPECT_LE(refused, 1u);
+  EXPECT_GT(checked, 1000u);
+  EXPECT_EQ(audit_failures, 0u) << "of " << checked << " feasible candidates fail the spline curvature audit";
   const double mr = static_cast<double>(misses) / static_cast<double>(samples);
   std::printf("[ info ] %zu samples: %.2f paths and %.1f feasible candidates per target, oracle MR %.2f %%\n", samples,
               paths / samples, feasible / samples, 100 * mr);
