@@ -114,6 +114,39 @@ void BM_RgbaWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_RgbaWarm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The same figure with 40 more labels (probabilities, captions, legend-like rows): what
+// text costs in the PNG back end.
+const render::Figure& text_heavy_figure() {
+  static const render::Figure f = [] {
+    render::Figure out = workload().figure;
+    render::Layer& labels = out.layer("labels");
+    for (int i = 0; i < 40; ++i) {
+      render::TextLabel t;
+      t.at = out.view.to_world({20.0 + 23.0 * (i % 4) * 10.0, 60.0 + 22.0 * (i / 4)});
+      t.text = "p=0." + std::to_string(10 + 2 * i) + "  minFDE6 " + std::to_string(i) + ".37 m";
+      t.size_px = 10.0 + (i % 3) * 2.0;
+      labels.primitives.push_back(t);
+    }
+    return out;
+  }();
+  return f;
+}
+
+void BM_PngWarmText(benchmark::State& state) {
+  render::PngRenderer& r = warm_renderer();
+  r.render_png(text_heavy_figure());
+  std::vector<double> times;
+  for (auto _ : state) {
+    const auto start = Clock::now();
+    const auto png = r.render_png(text_heavy_figure());
+    times.push_back(ms_since(start));
+    benchmark::DoNotOptimize(png.data());
+  }
+  set_common_counters(state, times);
+  state.counters["labels"] = 40;
+}
+BENCHMARK(BM_PngWarmText)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 void BM_EncodeOnly(benchmark::State& state) {
   const int level = static_cast<int>(state.range(0));
   const render::RgbaImage img = warm_renderer().render_rgba(workload().figure);

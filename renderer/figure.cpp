@@ -1,5 +1,7 @@
 #include "figure.h"
 
+#include "text_font.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -328,11 +330,7 @@ std::vector<double> dash_px(const Stroke& stroke, const View& view) {
   return out;
 }
 
-double text_width_px(std::string_view text, double size_px) {
-  std::size_t code_points = 0;
-  for (unsigned char c : text) code_points += (c & 0xC0) != 0x80;
-  return 0.6 * size_px * static_cast<double>(code_points);
-}
+double text_width_px(std::string_view text, double size_px) { return FigureFont::instance().advance_px(text, size_px); }
 
 double text_anchor_offset_px(const TextLabel& label) {
   switch (label.anchor) {

@@ -118,7 +118,7 @@ enum class TextAnchor { Start, Middle, End };
 struct TextLabel {
   WorldPoint at;  // left end, middle or right end of the baseline, by anchor
   std::string text;
-  double size_px = 12.0;  // em size: capitals are 0.6 em tall, every glyph 0.6 em wide
+  double size_px = 12.0;  // em size of DejaVu Sans (capitals are 0.73 em tall)
   Rgba color;
   TextAnchor anchor = TextAnchor::Start;
   DataAttributes data;
@@ -179,7 +179,7 @@ std::vector<Layer> overlay_layers(const Figure& figure);
 double stroke_width_px(const Stroke& stroke, const View& view);
 // Dash lengths in pixels.
 std::vector<double> dash_px(const Stroke& stroke, const View& view);
-// Width of a label in the built-in monospace metrics (0.6 em per character).
+// Width of a label in the figure font (DejaVu Sans, renderer/text_font.h), unkerned.
 double text_width_px(std::string_view text, double size_px);
 // Horizontal offset of the label's left end from its anchor point, in pixels.
 double text_anchor_offset_px(const TextLabel& label);

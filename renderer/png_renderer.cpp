@@ -1,7 +1,7 @@
 #include "png_renderer.h"
 
-#include "stroke_font.h"
 #include "tessellation.h"
+#include "text_font.h"
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace prime::render {
 
@@ -34,7 +35,8 @@ namespace {
   X(glAttachShader) X(glLinkProgram) X(glGetProgramiv) X(glGetProgramInfoLog) X(glDeleteProgram)         \
   X(glUseProgram) X(glGetUniformLocation) X(glUniform2f) X(glGenVertexArrays) X(glBindVertexArray)       \
   X(glDeleteVertexArrays) X(glGenBuffers) X(glBindBuffer) X(glBufferData) X(glBufferSubData) X(glDeleteBuffers)             \
-  X(glVertexAttribPointer) X(glEnableVertexAttribArray)
+  X(glVertexAttribPointer) X(glEnableVertexAttribArray) X(glGenTextures) X(glDeleteTextures) X(glBindTexture)  \
+  X(glTexImage2D) X(glTexParameteri) X(glUniform1i) X(glActiveTexture)
 
 struct GlFunctions {
 #define PRIME_GL_MEMBER(name) decltype(&::name) name = nullptr;
@@ -53,20 +55,103 @@ struct GlFunctions {
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec4 colour;
+layout(location = 2) in vec2 texel;
 uniform vec2 viewport;
 out vec4 v_colour;
+out vec2 v_texel;
 void main() {
   gl_Position = vec4(2.0 * position.x / viewport.x - 1.0, 1.0 - 2.0 * position.y / viewport.y,
                      2.0 * position.z - 1.0, 1.0);
   v_colour = colour;
+  v_texel = texel;
 }
 )";
 
+// Text quads sit on whole pixels with one texel per pixel, so the pixel centre reads its
+// own texel: FreeType's anti-aliased coverage arrives unfiltered.
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec4 v_colour;
+in vec2 v_texel;
+uniform sampler2D atlas;
 out vec4 fragment;
-void main() { fragment = v_colour; }
+void main() {
+  float coverage = v_texel.x < 0.0 ? 1.0 : texelFetch(atlas, ivec2(v_texel), 0).r;
+  if (coverage <= 0.0) discard;
+  fragment = vec4(v_colour.rgb, v_colour.a * coverage);
+}
 )";
+
+// Labels' coverage bitmaps packed in rows (shelves) into one single-channel texture per
+// frame; each label is one quad, so its glyphs blend once like any other primitive.
+class TextAtlas {
+ public:
+  static constexpr int kWidth = 2048;
+
+  void clear() {
+    pixels_.clear();
+    height_ = shelf_y_ = shelf_h_ = cursor_x_ = 0;
+    width_ = kWidth;
+  }
+  // Top-left texel of a free w x h region.
+  std::pair<int, int> place(const TextBitmap& bitmap) {
+    const int w = bitmap.width, h = bitmap.height;
+    if (w > width_) grow_width(w);
+    if (cursor_x_ + w > width_) {
+      shelf_y_ += shelf_h_;
+      shelf_h_ = cursor_x_ = 0;
+    }
+    const int x = cursor_x_, y = shelf_y_;
+    cursor_x_ += w;
+    shelf_h_ = std::max(shelf_h_, h);
+    if (y + h > height_) {
+      height_ = y + h;
+      pixels_.resize(static_cast<std::size_t>(width_) * height_, 0);
+    }
+    for (int row = 0; row < h; ++row)
+      std::memcpy(pixels_.data() + static_cast<std::size_t>(y + row) * width_ + x,
+                  bitmap.coverage.data() + static_cast<std::size_t>(row) * w, static_cast<std::size_t>(w));
+    return {x, y};
+  }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::uint8_t* data() const { return pixels_.data(); }
+
+ private:
+  void grow_width(int w) {
+    std::vector<std::uint8_t> wider(static_cast<std::size_t>(w) * height_, 0);
+    for (int row = 0; row < height_; ++row)
+      std::memcpy(wider.data() + static_cast<std::size_t>(row) * w, pixels_.data() + static_cast<std::size_t>(row) * width_,
+                  static_cast<std::size_t>(width_));
+    pixels_ = std::move(wider);
+    width_ = w;
+  }
+  std::vector<std::uint8_t> pixels_;
+  int width_ = kWidth, height_ = 0, shelf_y_ = 0, shelf_h_ = 0, cursor_x_ = 0;
+};
+
+// Rasterised labels by text, size and sub-pixel offset (to an eighth of a pixel): figures
+// redrawn by a worker repeat most of their labels.
+class TextBitmapCache {
+ public:
+  const TextBitmap& get(const std::string& text, double size_px, double frac_x, double frac_y) {
+    const int qx = static_cast<int>(std::lround(frac_x * 8.0)) % 8, qy = static_cast<int>(std::lround(frac_y * 8.0)) % 8;
+    std::string key = text;
+    key += '\0';
+    key += std::to_string(std::lround(size_px * 64.0));
+    key += ',';
+    key += std::to_string(qx);
+    key += ',';
+    key += std::to_string(qy);
+    if (auto it = bitmaps_.find(key); it != bitmaps_.end()) return it->second;
+    if (bitmaps_.size() >= kMaxEntries) bitmaps_.clear();
+    return bitmaps_.emplace(std::move(key), FigureFont::instance().rasterize(text, size_px, qx / 8.0, qy / 8.0))
+        .first->second;
+  }
+
+ private:
+  static constexpr std::size_t kMaxEntries = 4096;
+  std::unordered_map<std::string, TextBitmap> bitmaps_;
+};
 
 std::vector<PixelPoint> to_pixels(const std::vector<WorldPoint>& points, const View& view) {
   std::vector<PixelPoint> out;
@@ -79,6 +164,8 @@ std::vector<PixelPoint> to_pixels(const std::vector<WorldPoint>& points, const V
 struct MeshBuilder {
   TriangleMesh& mesh;
   const View& view;
+  TextAtlas& atlas;
+  TextBitmapCache& text_cache;
   float fill_depth = 0.5f, stroke_depth = 0.5f;
 
   void stroke(const std::vector<PixelPoint>& pts, const Stroke& s, bool closed, float depth) const {
@@ -125,12 +212,25 @@ struct MeshBuilder {
                     LineCap::Butt, true);
   }
   void operator()(const TextLabel& t) const {
-    mesh.begin_primitive(t.color, stroke_depth);
+    if (t.text.empty()) return;
     PixelPoint origin = view.to_pixel(t.at);
     origin.x += text_anchor_offset_px(t);
-    const double width = text_stroke_width_px(t.size_px);
-    for (const auto& s : text_strokes(t.text, origin, t.size_px))
-      stroke_polyline(mesh, s, width, LineJoin::Round, LineCap::Round, false);
+    // Far off the image: nothing to rasterise (and no unbounded bitmap).
+    if (!(origin.x > -1e5 && origin.x < 1e5 && origin.y > -1e5 && origin.y < 1e5)) return;
+    if (text_width_px(t.text, t.size_px) > 4.0 * kMaxFigureSidePx || t.size_px > kMaxFigureSidePx) return;
+    const double ox = std::floor(origin.x), oy = std::floor(origin.y);
+    const TextBitmap& bitmap = text_cache.get(t.text, t.size_px, origin.x - ox, origin.y - oy);
+    if (bitmap.width <= 0 || bitmap.height <= 0) return;
+    const auto [u0, v0] = atlas.place(bitmap);
+    const double x0 = ox - bitmap.origin_x, y0 = oy - bitmap.origin_y;
+    const double x1 = x0 + bitmap.width, y1 = y0 + bitmap.height;
+    const float tu0 = static_cast<float>(u0), tv0 = static_cast<float>(v0);
+    const float tu1 = tu0 + static_cast<float>(bitmap.width), tv1 = tv0 + static_cast<float>(bitmap.height);
+    mesh.begin_primitive(t.color, stroke_depth);
+    const std::uint32_t a = mesh.textured_vertex({x0, y0}, tu0, tv0), b = mesh.textured_vertex({x1, y0}, tu1, tv0);
+    const std::uint32_t c = mesh.textured_vertex({x1, y1}, tu1, tv1), d = mesh.textured_vertex({x0, y1}, tu0, tv1);
+    mesh.triangle(a, b, c);
+    mesh.triangle(a, c, d);
   }
 };
 
@@ -227,7 +327,10 @@ struct PngRenderer::Impl {
   int samples = 4;
   std::string description;
   GLuint program = 0, vertex_array = 0, vertex_buffer = 0, index_buffer = 0;
-  GLint viewport_uniform = -1;
+  GLint viewport_uniform = -1, atlas_uniform = -1;
+  GLuint atlas_texture = 0;
+  TextAtlas atlas;
+  TextBitmapCache text_cache;
   GLuint msaa_fbo = 0, msaa_colour = 0, msaa_depth = 0, resolve_fbo = 0, resolve_colour = 0;
   int fb_width = 0, fb_height = 0;
   TriangleMesh mesh;
@@ -279,6 +382,7 @@ struct PngRenderer::Impl {
       if (index_buffer) gl.glDeleteBuffers(1, &index_buffer);
       if (vertex_array) gl.glDeleteVertexArrays(1, &vertex_array);
       if (program) gl.glDeleteProgram(program);
+      if (atlas_texture) gl.glDeleteTextures(1, &atlas_texture);
       gl.glFinish();
     }
     OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
@@ -318,6 +422,13 @@ struct PngRenderer::Impl {
       throw std::runtime_error(std::string("OSMesa: shader program does not link: ") + log);
     }
     viewport_uniform = gl.glGetUniformLocation(program, "viewport");
+    atlas_uniform = gl.glGetUniformLocation(program, "atlas");
+    gl.glGenTextures(1, &atlas_texture);
+    gl.glBindTexture(GL_TEXTURE_2D, atlas_texture);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     gl.glGenVertexArrays(1, &vertex_array);
     gl.glBindVertexArray(vertex_array);
     gl.glGenBuffers(1, &vertex_buffer);
@@ -325,8 +436,10 @@ struct PngRenderer::Impl {
     gl.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(GlVertex), reinterpret_cast<void*>(offsetof(GlVertex, x)));
     gl.glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(GlVertex),
                              reinterpret_cast<void*>(offsetof(GlVertex, rgba)));
+    gl.glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(GlVertex), reinterpret_cast<void*>(offsetof(GlVertex, u)));
     gl.glEnableVertexAttribArray(0);
     gl.glEnableVertexAttribArray(1);
+    gl.glEnableVertexAttribArray(2);
     gl.glGenBuffers(1, &index_buffer);
     gl.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_buffer);  // recorded in the vertex array
   }
@@ -370,6 +483,7 @@ struct PngRenderer::Impl {
 
   void build_mesh(const Figure& figure, const std::vector<Layer>& overlays) {
     mesh.clear();
+    atlas.clear();
     const std::size_t count = figure.primitive_count() + [&] {
       std::size_t n = 0;
       for (const auto& l : overlays) n += l.primitives.size();
@@ -377,7 +491,7 @@ struct PngRenderer::Impl {
     }();
     const double slots = 2.0 * static_cast<double>(count) + 2.0;
     std::size_t index = 0;
-    MeshBuilder builder{mesh, figure.view};
+    MeshBuilder builder{mesh, figure.view, atlas, text_cache};
     const auto add_layer = [&](const Layer& layer) {
       for (const auto& p : layer.primitives) {
         builder.fill_depth = static_cast<float>(1.0 - (2.0 * static_cast<double>(index) + 1.0) / slots);
@@ -413,6 +527,13 @@ struct PngRenderer::Impl {
 
     gl.glUseProgram(program);
     gl.glUniform2f(viewport_uniform, static_cast<float>(width), static_cast<float>(height));
+    gl.glActiveTexture(GL_TEXTURE0);
+    gl.glBindTexture(GL_TEXTURE_2D, atlas_texture);
+    gl.glUniform1i(atlas_uniform, 0);
+    if (atlas.height() > 0) {
+      gl.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas.width(), atlas.height(), 0, GL_RED, GL_UNSIGNED_BYTE, atlas.data());
+    }
     gl.glBindVertexArray(vertex_array);
     upload(GL_ARRAY_BUFFER, vertex_buffer, vertex_capacity, mesh.vertices().data(),
            mesh.vertices().size() * sizeof(GlVertex));

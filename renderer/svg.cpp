@@ -235,8 +235,10 @@ void open_root_svg(SvgWriter& w, int width, int height) {
   char box[64];
   std::snprintf(box, sizeof box, "0 0 %d %d", width, height);
   w.attribute("viewBox", box);
-  // The PNG back end's stroke font is monospace at 0.6 em per glyph: so is this one.
-  w.attribute("font-family", "DejaVu Sans Mono,Menlo,Consolas,monospace");
+  // The PNG back end draws DejaVu Sans through FreeType, unkerned: the same here, so both
+  // lay labels out alike (text_width_px measures with that font).
+  w.attribute("font-family", "DejaVu Sans,Verdana,sans-serif");
+  w.attribute("style", "font-kerning:none");
 }
 
 void view_attributes(SvgWriter& w, const View& v) {

@@ -89,6 +89,12 @@ void cap_end(TriangleMesh& mesh, PixelPoint p, PixelPoint outward, double half, 
 
 void TriangleMesh::triangle(PixelPoint a, PixelPoint b, PixelPoint c) { triangle(vertex(a), vertex(b), vertex(c)); }
 
+std::uint32_t TriangleMesh::textured_vertex(PixelPoint p, float u, float v) {
+  vertices_.push_back(
+      {static_cast<float>(p.x), static_cast<float>(p.y), depth_, {colour_.r, colour_.g, colour_.b, colour_.a}, u, v});
+  return static_cast<std::uint32_t>(vertices_.size() - 1);
+}
+
 std::uint32_t TriangleMesh::vertex(PixelPoint p) {
   vertices_.push_back({static_cast<float>(p.x), static_cast<float>(p.y), depth_, {colour_.r, colour_.g, colour_.b, colour_.a}});
   return static_cast<std::uint32_t>(vertices_.size() - 1);

@@ -14,6 +14,7 @@ namespace prime::render {
 struct GlVertex {
   float x, y, z;  // pixels; z in [0, 1], smaller is nearer
   std::uint8_t rgba[4];
+  float u = -1.0f, v = -1.0f;  // texel in the text atlas; negative: solid colour
 };
 
 // Indexed triangles: strips of a stroke share their vertices.
@@ -28,6 +29,8 @@ class TriangleMesh {
   Rgba colour() const { return colour_; }
   void triangle(PixelPoint a, PixelPoint b, PixelPoint c);
   std::uint32_t vertex(PixelPoint p);
+  // A vertex whose alpha is multiplied by the text atlas's coverage at texel (u, v).
+  std::uint32_t textured_vertex(PixelPoint p, float u, float v);
   void triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c) { indices_.insert(indices_.end(), {a, b, c}); }
   const std::vector<GlVertex>& vertices() const { return vertices_; }
   const std::vector<std::uint32_t>& indices() const { return indices_; }
