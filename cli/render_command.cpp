@@ -19,6 +19,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -100,6 +101,7 @@ figures::FigureOptions figure_options(const ParsedArgs& args, std::pair<int, int
     if (!(*options.metres_per_pixel > 0.0)) throw UsageError("--mpp must be positive");
   }
   options.legend = !args.has("no-legend");
+  options.probabilities = !args.has("no-probs");
   return options;
 }
 
@@ -110,23 +112,36 @@ bool needs_candidates(const std::vector<std::string>& layers) {
 }
 
 bool wants_selected(const std::vector<std::string>& layers) {
-  return std::find(layers.begin(), layers.end(), "selected") != layers.end();
+  return std::find(layers.begin(), layers.end(), "selected") != layers.end() ||
+         std::find(layers.begin(), layers.end(), "scores") != layers.end();
 }
 
-// The evaluator's K choices as the figure builder draws them.
-std::vector<figures::SelectedTrajectory> selected_trajectories(const Evaluator& model, const Scene& scene,
-                                                               const PredictionSample& sample, const CandidateSet& set,
-                                                               const ParamSet& params) {
+// The evaluator's K choices as the figure builder draws them, and its score of every
+// feasible candidate (the scores layer).
+struct ModelChoice {
   std::vector<figures::SelectedTrajectory> selected;
-  if (set.feasible.empty()) return selected;
+  std::vector<double> scores;
+};
+
+ModelChoice model_choice(const Evaluator& model, const Scene& scene, const PredictionSample& sample,
+                         const CandidateSet& set, const ParamSet& params) {
+  ModelChoice out;
+  if (set.feasible.empty()) return out;
   const Prediction p = model.predict(scene, sample, set, PredictSettings::from(params));
   for (const auto& t : p.trajectories) {
     figures::SelectedTrajectory s;
     for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
     s.probability = t.probability;
-    selected.push_back(std::move(s));
+    out.selected.push_back(std::move(s));
   }
-  return selected;
+  out.scores = p.scores;
+  return out;
+}
+
+std::vector<figures::SelectedTrajectory> selected_trajectories(const Evaluator& model, const Scene& scene,
+                                                               const PredictionSample& sample, const CandidateSet& set,
+                                                               const ParamSet& params) {
+  return model_choice(model, scene, sample, set, params).selected;
 }
 
 struct Tile {
@@ -141,9 +156,8 @@ Tile tile_for(const Scene& scene, const PredictionSample& sample, const ParamSet
   if (needs_candidates(options.layers) || model) {
     const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
     if (!set.failure.empty()) std::cerr << "warning: " << scene.id << ": no candidates: " << set.failure << "\n";
-    const auto selected = model ? selected_trajectories(*model, scene, sample, set, params)
-                                : std::vector<figures::SelectedTrajectory>{};
-    return {figures::build_figure(scene, sample, &set, selected, options), scene.id};
+    const ModelChoice choice = model ? model_choice(*model, scene, sample, set, params) : ModelChoice{};
+    return {figures::build_figure(scene, sample, &set, choice.selected, options, choice.scores), scene.id};
   }
   return {figures::build_figure(scene, sample, nullptr, {}, options), scene.id};
 }
@@ -173,10 +187,10 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
   std::vector<figures::SelectedTrajectory> left_k = prime_k, right_k;
   if (what == "modes") {
     left.layers = without(base.layers, {"selected"});
-    left.title = head + "candidate set";
+    left.title = head + "candidate set: " + std::to_string(set.feasible.size()) + " feasible";
     right.layers = without(base.layers, {"candidates", "rejected", "paths"});
     if (!wants_selected(right.layers)) right.layers.push_back("selected");
-    right.title = head + "PRIME, K selected";
+    right.title = head + "PRIME: " + std::to_string(prime_k.size()) + " selected by the evaluator";
     right_k = prime_k;
     left_k.clear();
   } else if (what == "ranker") {
@@ -184,9 +198,12 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
     right.layers = left.layers;
     for (auto* o : {&left, &right})
       if (!wants_selected(o->layers)) o->layers.push_back("selected");
-    left.title = head + "PRIME";
-    right.title = head + "lane-following ranker";
     const PredictSettings predict = PredictSettings::from(params);
+    // The two sides share candidates, K and NMS radius; only the scoring differs.
+    char shared[64];
+    std::snprintf(shared, sizeof shared, "  (K=%zu, NMS %.3g m)", static_cast<std::size_t>(predict.k), predict.nms_threshold_m);
+    left.title = head + "scored by PRIME's learned evaluator" + shared;
+    right.title = head + "scored by lane-following ranker" + shared;
     const RankedCandidates ranked = rank_by_lane_following(set, predict.k, predict.nms_threshold_m);
     for (std::size_t i = 0; i < ranked.chosen.size(); ++i) {
       figures::SelectedTrajectory t;
@@ -210,6 +227,7 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
     double fde;
     std::size_t scene;
     PredictionSample sample;
+    std::optional<double> oracle_fde;  // the best feasible candidate's FDE: could the set have done it?
   };
   const SampleSettings sample_settings = SampleSettings::from(params);
   const GeneratorSettings generator = GeneratorSettings::from(params);
@@ -234,7 +252,9 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
         forecast.probabilities.push_back(t.probability);
       }
       const SampleMetrics m = forecast_metrics(forecast, *gt, predict.k, metrics);
-      if (m.miss) failures.push_back({m.min_fde, scenes.size() - 1, sample});
+      if (!m.miss) continue;
+      const auto best = oracle(set, scene, sample, metrics.miss_threshold_m);
+      failures.push_back({m.min_fde, scenes.size() - 1, sample, best ? std::optional(best->fde) : std::nullopt});
     }
     std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";
   }
@@ -242,8 +262,11 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
   if (failures.size() > count) failures.resize(count);
   std::vector<Tile> tiles;
   for (const Failure& f : failures) {
-    char caption[64];
-    std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
+    char caption[96];
+    if (f.oracle_fde)
+      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m  oracle FDE %.2f m", f.fde, *f.oracle_fde);
+    else
+      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
     tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, scenes[f.scene].id + caption, &model));
   }
   return tiles;
@@ -294,11 +317,18 @@ int render(const ParsedArgs& args) {
   // incompatible model file fails here, before any scene is loaded.
   std::optional<Evaluator> model;
   if (args.has("compare") && grid) throw UsageError("--compare draws one sample: leave out --grid");
-  if (args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare")) {
+  // Without --layers the default model is loaded too, so that the first figure shows
+  // what PRIME predicted; only when that file is absent does it fall back to the
+  // candidates alone.
+  const bool model_needed = args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare");
+  const std::string model_path = resolve_model_path(args.get("model"));
+  if (model_needed || (!args.has("layers") && std::filesystem::exists(model_path))) {
     start_torch_program(args);
-    model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
+    model.emplace(load_model_for(model_path, params));
     // With a model and no explicit layer list, its K choices are drawn too.
     if (!args.has("layers") && !wants_selected(options.layers)) options.layers.push_back("selected");
+  } else if (!args.has("layers")) {
+    std::cerr << "render: no model at " << model_path << ": drawing the candidates without the selected modes\n";
   }
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
@@ -354,8 +384,9 @@ std::vector<CommandSpec> render_commands() {
                         {"target", "ID", "target track (default: the scene's first sample)"},
                         {"t0", "STEP", "current step index (default: the sample's)"},
                         {"layers", "LIST",
-                         "comma-separated: drivable,map,agents,paths,rejected,candidates,history,gt "
-                         "(default: all of them)"},
+                         "comma-separated, from: drivable,map,agents,paths,rejected,candidates,scores,history,"
+                         "selected,gt (default: all but scores; selected when a model is loaded, which the "
+                         "default model is)"},
                         {"out", "FILE", "output file; .png or .svg chooses the format"},
                         {"size", "WxH", "image size in pixels (default 1024x1024; per tile with --grid: 512x512)"},
                         {"view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres"},
@@ -367,6 +398,7 @@ std::vector<CommandSpec> render_commands() {
                         {"limit", "N", "with --failures: scan at most N samples"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},
                         {"no-legend", "", "leave out the legend"},
+                        {"no-probs", "", "leave out the selected modes' probabilities at their end points"},
                         {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},
                         {"threads", "N", "torch threads for the evaluator (default 1)"}}),
            render}};

@@ -160,52 +160,83 @@ Stroke box_outline() {
   return s;
 }
 
-Layer legend_layer(const Legend& legend, const View& view, double title_width_px) {
+struct LegendMetrics {
+  double text, pad, row, swatch, gap, width, height;
+};
+
+LegendMetrics legend_metrics(const Legend& legend) {
+  LegendMetrics m;
+  m.text = legend.text_px;
+  m.pad = 0.6 * m.text;
+  m.row = 1.5 * m.text;
+  m.swatch = 2.2 * m.text;
+  m.gap = 0.5 * m.text;
+  double inner = 0.0;
+  for (const auto& e : legend.entries)
+    inner = std::max(inner, e.style == LegendStyle::Note ? text_width_px(e.label, 0.9 * m.text)
+                                                         : m.swatch + m.gap + text_width_px(e.label, m.text));
+  m.width = m.pad + inner + m.pad;
+  m.height = 2 * m.pad + m.row * static_cast<double>(legend.entries.size());
+  return m;
+}
+
+Layer legend_layer(const Legend& legend, const View& view, PixelPoint origin) {
   Layer layer{"legend", {}};
   if (legend.entries.empty()) return layer;
   const OverlayPen pen(view);
-  const double text = legend.text_px;
-  const double pad = 0.6 * text, row = 1.5 * text, swatch = 2.2 * text, gap = 0.5 * text;
-  double label_w = 0.0;
-  for (const auto& e : legend.entries) label_w = std::max(label_w, text_width_px(e.label, text));
-  const double box_w = pad + swatch + gap + label_w + pad;
-  const double box_h = 2 * pad + row * static_cast<double>(legend.entries.size());
-  PixelPoint origin = place(legend.corner, box_w, box_h, view);
-  // On a narrow figure (a grid tile) a top legend would cover the title: go below it.
-  const bool top = legend.corner == Corner::TopLeft || legend.corner == Corner::TopRight;
-  if (top && title_width_px > 0.0 && origin.x < kOverlayMarginPx + title_width_px + 4.0)
-    origin.y += kTitleBoxHeightPx + 4.0;
-  layer.primitives.push_back(pen.box(origin.x, origin.y, origin.x + box_w, origin.y + box_h, kOverlayPaper, box_outline()));
+  const LegendMetrics lm = legend_metrics(legend);
+  const double text = lm.text, pad = lm.pad, row = lm.row, swatch = lm.swatch, gap = lm.gap;
+  PolygonShape box = pen.box(origin.x, origin.y, origin.x + lm.width, origin.y + lm.height, kOverlayPaper, box_outline());
+  box.data = {{"kind", "legend-box"}};
+  layer.primitives.push_back(std::move(box));
   for (std::size_t i = 0; i < legend.entries.size(); ++i) {
     const LegendEntry& e = legend.entries[i];
     const double mid_y = origin.y + pad + row * (static_cast<double>(i) + 0.5);
     const double x0 = origin.x + pad, x1 = x0 + swatch;
-    Primitive sw;
+    if (e.style == LegendStyle::Note) {
+      TextLabel note = pen.text(x0, mid_y + 0.3 * text, e.label, 0.9 * text, Rgba::hex(0x555555), TextAnchor::Start);
+      note.data = {{"kind", "legend-note"}};
+      layer.primitives.push_back(std::move(note));
+      continue;
+    }
+    std::vector<Primitive> swatches;
     switch (e.style) {
       case LegendStyle::Line:
       case LegendStyle::DashedLine: {
         Stroke s;
         s.color = e.color;
-        s.width = 3.0;
+        s.width = std::max(1.5, 0.25 * text);
         s.cap = LineCap::Butt;
-        if (e.style == LegendStyle::DashedLine) s.dash = {5.0, 3.0};
-        sw = pen.line({{x0, mid_y}, {x1, mid_y}}, s);
+        if (e.style == LegendStyle::DashedLine) s.dash = {0.42 * text, 0.25 * text};
+        swatches.push_back(pen.line({{x0, mid_y}, {x1, mid_y}}, s));
         break;
       }
       case LegendStyle::Fill:
-        sw = pen.box(x0, mid_y - 0.4 * text, x1, mid_y + 0.4 * text, e.color, box_outline());
+        swatches.push_back(pen.box(x0, mid_y - 0.4 * text, x1, mid_y + 0.4 * text, e.color, box_outline()));
         break;
       case LegendStyle::Marker: {
         Marker m;
         m.at = pen.w(0.5 * (x0 + x1), mid_y);
         m.size_px = 0.7 * text;
         m.fill = e.color;
-        sw = m;
+        swatches.push_back(m);
         break;
       }
+      case LegendStyle::ColourBar: {
+        const std::size_t n = std::max<std::size_t>(e.ramp.size(), 1);
+        for (std::size_t k = 0; k < n; ++k) {
+          const double a = x0 + swatch * static_cast<double>(k) / n, b = x0 + swatch * static_cast<double>(k + 1) / n;
+          swatches.push_back(pen.box(a, mid_y - 0.4 * text, b + (k + 1 < n ? 0.3 : 0.0), mid_y + 0.4 * text,
+                                     e.ramp.empty() ? e.color : e.ramp[k], std::nullopt));
+        }
+        break;
+      }
+      case LegendStyle::Note: break;
     }
-    std::visit([&](auto& p) { p.data = {{"kind", "legend-swatch"}, {"label", e.label}}; }, sw);
-    layer.primitives.push_back(std::move(sw));
+    for (auto& sw : swatches) {
+      std::visit([&](auto& p) { p.data = {{"kind", "legend-swatch"}, {"label", e.label}}; }, sw);
+      layer.primitives.push_back(std::move(sw));
+    }
     TextLabel label = pen.text(x1 + gap, mid_y + 0.3 * text, e.label, text, kOverlayInk, TextAnchor::Start);
     label.data = {{"kind", "legend-label"}};
     layer.primitives.push_back(std::move(label));
@@ -213,15 +244,29 @@ Layer legend_layer(const Legend& legend, const View& view, double title_width_px
   return layer;
 }
 
+struct ScaleBarMetrics {
+  double length_m, length_px, box_w, box_h;
+  std::string label;
+};
+
+ScaleBarMetrics scale_bar_metrics(const ScaleBar& bar, const View& view) {
+  ScaleBarMetrics m;
+  m.length_m = bar.length_m > 0.0 ? bar.length_m : round_scale_length(view.width_m() / 5.0);
+  m.length_px = m.length_m / view.metres_per_pixel;
+  m.label = format_length(m.length_m);
+  const double text = 12.0, pad = 6.0, tick = 5.0;
+  m.box_w = std::max(m.length_px, text_width_px(m.label, text)) + 2 * pad;
+  m.box_h = pad + text + 4.0 + tick + pad;
+  return m;
+}
+
 Layer scale_bar_layer(const ScaleBar& bar, const View& view) {
   Layer layer{"scale-bar", {}};
-  const double length_m = bar.length_m > 0.0 ? bar.length_m : round_scale_length(view.width_m() / 5.0);
-  const double length_px = length_m / view.metres_per_pixel;
+  const ScaleBarMetrics sm = scale_bar_metrics(bar, view);
+  const double length_m = sm.length_m, length_px = sm.length_px, box_w = sm.box_w, box_h = sm.box_h;
+  const std::string& label = sm.label;
   const OverlayPen pen(view);
   const double text = 12.0, pad = 6.0, tick = 5.0;
-  const std::string label = format_length(length_m);
-  const double box_w = std::max(length_px, text_width_px(label, text)) + 2 * pad;
-  const double box_h = pad + text + 4.0 + tick + pad;
   const PixelPoint origin = place(bar.corner, box_w, box_h, view);
   layer.primitives.push_back(pen.box(origin.x, origin.y, origin.x + box_w, origin.y + box_h, kOverlayPaper, std::nullopt));
   const double x0 = origin.x + 0.5 * (box_w - length_px), x1 = x0 + length_px;
@@ -242,15 +287,20 @@ Layer scale_bar_layer(const ScaleBar& bar, const View& view) {
   return layer;
 }
 
-Layer title_layer(const std::string& title, const View& view) {
+Layer title_layer(const std::string& title, double text, const View& view) {
   Layer layer{"title", {}};
   const OverlayPen pen(view);
-  const double text = kTitleTextPx, pad = kTitlePadPx;
-  const double box_w = text_width_px(title, text) + 2 * pad, box_h = kTitleBoxHeightPx;
+  const double pad = kTitlePadPx * text / kTitleTextPx;
+  const double box_w = text_width_px(title, text) + 2 * pad, box_h = text + 2 * pad;
   const PixelPoint origin = place(Corner::TopLeft, box_w, box_h, view);
   layer.primitives.push_back(pen.box(origin.x, origin.y, origin.x + box_w, origin.y + box_h, kOverlayPaper, std::nullopt));
   TextLabel t = pen.text(origin.x + pad, origin.y + pad + 0.8 * text, title, text, kOverlayInk, TextAnchor::Start);
   t.data = {{"kind", "title"}};
+  layer.primitives.front() = [&] {
+    PolygonShape box = std::get<PolygonShape>(layer.primitives.front());
+    box.data = {{"kind", "title-box"}};
+    return box;
+  }();
   layer.primitives.push_back(std::move(t));
   return layer;
 }
@@ -311,12 +361,155 @@ void validate(const Figure& figure) {
 
 std::vector<Layer> overlay_layers(const Figure& figure) {
   std::vector<Layer> out;
-  const double title_width = figure.title.empty() ? 0.0 : text_width_px(figure.title, kTitleTextPx) + 2 * kTitlePadPx;
-  if (figure.legend && !figure.legend->entries.empty())
-    out.push_back(legend_layer(*figure.legend, figure.view, title_width));
+  if (const auto placement = legend_placement(figure))
+    out.push_back(legend_layer(*figure.legend, figure.view, {placement->box.x0, placement->box.y0}));
   if (figure.scale_bar.visible) out.push_back(scale_bar_layer(figure.scale_bar, figure.view));
-  if (!figure.title.empty()) out.push_back(title_layer(figure.title, figure.view));
+  if (!figure.title.empty()) out.push_back(title_layer(figure.title, figure.title_px, figure.view));
   return out;
+}
+
+PixelRect legend_size_px(const Legend& legend) {
+  const LegendMetrics m = legend_metrics(legend);
+  return {0.0, 0.0, m.width, m.height};
+}
+
+PixelRect title_box_px(const Figure& figure) {
+  if (figure.title.empty()) return {};
+  const double text = figure.title_px, pad = kTitlePadPx * text / kTitleTextPx;
+  const double w = text_width_px(figure.title, text) + 2 * pad, h = text + 2 * pad;
+  const PixelPoint o = place(Corner::TopLeft, w, h, figure.view);
+  return {o.x, o.y, o.x + w, o.y + h};
+}
+
+std::optional<LegendPlacement> legend_placement(const Figure& figure) {
+  if (!figure.legend || figure.legend->entries.empty()) return std::nullopt;
+  const Legend& legend = *figure.legend;
+  const PixelRect size = legend_size_px(legend);
+  const View& view = figure.view;
+  const PixelRect title = title_box_px(figure);
+  const auto at = [&](Corner corner, double dy) {
+    const PixelPoint o = place(corner, size.x1, size.y1, view);
+    return PixelRect{o.x, o.y + dy, o.x + size.x1, o.y + dy + size.y1};
+  };
+  if (!legend.auto_place) {
+    PixelRect box = at(legend.corner, 0.0);
+    // On a narrow figure (a grid tile) a top legend would cover the title: go below it.
+    const bool top = legend.corner == Corner::TopLeft || legend.corner == Corner::TopRight;
+    if (top && !figure.title.empty() && box.overlaps(title)) box = at(legend.corner, title.y1 + 4.0 - box.y0);
+    return LegendPlacement{box, true};
+  }
+  std::vector<PixelRect> obstacles;
+  if (!figure.title.empty()) obstacles.push_back(title);
+  if (figure.scale_bar.visible) {
+    const ScaleBarMetrics sm = scale_bar_metrics(figure.scale_bar, view);
+    const PixelPoint o = place(figure.scale_bar.corner, sm.box_w, sm.box_h, view);
+    obstacles.push_back({o.x, o.y, o.x + sm.box_w, o.y + sm.box_h});
+  }
+  std::vector<PixelRect> options;
+  for (Corner c : {Corner::TopRight, Corner::TopLeft, Corner::BottomRight, Corner::BottomLeft}) {
+    options.push_back(at(c, 0.0));
+    const bool top = c == Corner::TopLeft || c == Corner::TopRight;
+    if (top && !figure.title.empty() && options.back().overlaps(title)) options.push_back(at(c, title.y1 + 4.0 - options.back().y0));
+  }
+  LegendPlacement best;
+  double best_cost = 1e300;
+  for (const PixelRect& box : options) {
+    if (box.x0 < 0.0 || box.y0 < 0.0 || box.x1 > view.width_px || box.y1 > view.height_px) continue;
+    std::size_t blocked = 0, covered = 0;
+    for (const auto& o : obstacles) blocked += box.overlaps(o);
+    for (const auto& layer : figure.layers)
+      for (const auto& p : layer.primitives)
+        if (primitive_meets(p, box, view)) (layer.keep_clear ? blocked : covered) += 1;
+    const double cost = 1e9 * static_cast<double>(blocked) + static_cast<double>(covered);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = {box, blocked == 0};
+    }
+  }
+  if (best_cost == 1e300) best = {at(legend.corner, 0.0), false};  // larger than the figure
+  return best;
+}
+
+namespace {
+
+bool point_in(const PixelRect& r, PixelPoint p) { return p.x >= r.x0 && p.x <= r.x1 && p.y >= r.y0 && p.y <= r.y1; }
+
+// Liang-Barsky: does segment a-b meet the rectangle?
+bool segment_meets(PixelPoint a, PixelPoint b, const PixelRect& r) {
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double p[4] = {-dx, dx, -dy, dy}, q[4] = {a.x - r.x0, r.x1 - a.x, a.y - r.y0, r.y1 - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0.0) t0 = std::max(t0, t);
+    else t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+PixelRect grown(const PixelRect& r, double by) { return {r.x0 - by, r.y0 - by, r.x1 + by, r.y1 + by}; }
+
+bool polyline_meets(const std::vector<WorldPoint>& points, const PixelRect& r, const View& view, bool closed) {
+  if (points.empty()) return false;
+  PixelPoint prev = view.to_pixel(points.front());
+  if (point_in(r, prev)) return true;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const PixelPoint next = view.to_pixel(points[i]);
+    if (segment_meets(prev, next, r)) return true;
+    prev = next;
+  }
+  return closed && points.size() > 2 && segment_meets(prev, view.to_pixel(points.front()), r);
+}
+
+bool polygon_contains(const std::vector<WorldPoint>& points, PixelPoint q, const View& view) {
+  bool inside = false;
+  for (std::size_t i = 0, j = points.size() - 1; i < points.size(); j = i++) {
+    const PixelPoint a = view.to_pixel(points[i]), b = view.to_pixel(points[j]);
+    if ((a.y > q.y) != (b.y > q.y) && q.x < (b.x - a.x) * (q.y - a.y) / (b.y - a.y) + a.x) inside = !inside;
+  }
+  return inside;
+}
+
+struct MeetsRect {
+  const PixelRect& rect;
+  const View& view;
+  bool operator()(const PolylineShape& p) const {
+    return polyline_meets(p.points, grown(rect, 0.5 * stroke_width_px(p.stroke, view)), view, false);
+  }
+  bool operator()(const PolygonShape& p) const {
+    const double half = p.stroke ? 0.5 * stroke_width_px(*p.stroke, view) : 0.0;
+    if (polyline_meets(p.points, grown(rect, half), view, true)) return true;
+    return p.fill && p.points.size() >= 3 && polygon_contains(p.points, {0.5 * (rect.x0 + rect.x1), 0.5 * (rect.y0 + rect.y1)}, view);
+  }
+  bool operator()(const Marker& m) const {
+    const PixelPoint c = view.to_pixel(m.at);
+    const double h = 0.5 * m.size_px;
+    return PixelRect{c.x - h, c.y - h, c.x + h, c.y + h}.overlaps(rect);
+  }
+  bool operator()(const Arrow& a) const {
+    const ArrowPixels g = arrow_pixels(a, view);
+    const PixelRect r = grown(rect, 0.5 * stroke_width_px(a.stroke, view) + 0.5 * a.head_px);
+    return segment_meets(g.shaft_from, g.head[0], r);
+  }
+  bool operator()(const TextLabel& t) const {
+    const PixelPoint p = view.to_pixel(t.at);
+    const double x0 = p.x + text_anchor_offset_px(t);
+    const FigureFont& font = FigureFont::instance();
+    return PixelRect{x0, p.y - font.ascent_px(t.size_px), x0 + text_width_px(t.text, t.size_px),
+                     p.y + font.descent_px(t.size_px)}
+        .overlaps(rect);
+  }
+};
+
+}  // namespace
+
+bool primitive_meets(const Primitive& primitive, const PixelRect& rect, const View& view) {
+  return std::visit(MeetsRect{rect, view}, primitive);
 }
 
 double stroke_width_px(const Stroke& stroke, const View& view) {

@@ -129,21 +129,37 @@ using Primitive = std::variant<PolylineShape, PolygonShape, Marker, Arrow, TextL
 struct Layer {
   std::string name;
   std::vector<Primitive> primitives;  // drawn in order
+  // The figure's subject (target, truth, chosen modes): an auto-placed legend never
+  // covers any of these primitives.
+  bool keep_clear = false;
 };
 
-enum class LegendStyle { Line, DashedLine, Fill, Marker };
+// Colour bar: `ramp` drawn left to right as equal boxes, labelled `label` (its ends' values
+// are part of the label). Note: `label` alone, no swatch.
+enum class LegendStyle { Line, DashedLine, Fill, Marker, ColourBar, Note };
 enum class Corner { TopLeft, TopRight, BottomLeft, BottomRight };
 
 struct LegendEntry {
   Rgba color;
   LegendStyle style = LegendStyle::Line;
   std::string label;
+  std::vector<Rgba> ramp = {};  // ColourBar only, low to high
 };
 
 struct Legend {
   std::vector<LegendEntry> entries;
   Corner corner = Corner::TopRight;
   double text_px = 12.0;
+  // Placed by legend_placement's rule instead of at `corner`.
+  bool auto_place = false;
+};
+
+// Pixel rectangle [x0, x1] x [y0, y1], y down.
+struct PixelRect {
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+  bool overlaps(const PixelRect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+  double width() const { return x1 - x0; }
+  double height() const { return y1 - y0; }
 };
 
 struct ScaleBar {
@@ -159,6 +175,7 @@ struct Figure {
   std::optional<Legend> legend;
   ScaleBar scale_bar;
   std::string title;  // caption in the top-left corner; empty: none
+  double title_px = 14.0;
 
   // The layer with this name, appended at the top when absent.
   Layer& layer(const std::string& name);
@@ -175,6 +192,23 @@ void validate(const Figure& figure);
 // "title"), laid out in pixels and mapped back to world coordinates, so that both back
 // ends draw them like any other layer. Drawn after figure.layers.
 std::vector<Layer> overlay_layers(const Figure& figure);
+
+// Where the legend goes. With auto_place: the corner (top corners also just below the
+// title) that overlaps neither the title nor the scale bar nor any primitive of a
+// keep_clear layer and, among those, covers the fewest other primitives; `clear` says
+// one was found (otherwise the corner with the fewest conflicts, and a builder that
+// fits its own view should make room, see legend_size_px). Without auto_place: `corner`.
+struct LegendPlacement {
+  PixelRect box;
+  bool clear = true;
+};
+std::optional<LegendPlacement> legend_placement(const Figure& figure);
+// Width and height the legend's box takes, in pixels (x1, y1 of a box at the origin).
+PixelRect legend_size_px(const Legend& legend);
+// The title's box (empty rectangle without a title).
+PixelRect title_box_px(const Figure& figure);
+// Whether the primitive's ink (stroke width and marker size included) meets the rectangle.
+bool primitive_meets(const Primitive& primitive, const PixelRect& rect, const View& view);
 
 double stroke_width_px(const Stroke& stroke, const View& view);
 // Dash lengths in pixels.

@@ -22,9 +22,14 @@ prime_test_folder(integration_tests integration prime_io)
 # The one test program that links libtorch (each costs a second to start and a long link).
 prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io)
 prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
-prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG)
+prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG pugixml::pugixml)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
 prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+if(TARGET renderer_tests)
+  # The paper figures are checked as users make them: `prime render` with default options.
+  add_dependencies(renderer_tests prime)
+  target_compile_definitions(renderer_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
+endif()
 if(TARGET cli_tests)
   add_dependencies(cli_tests prime)
   target_compile_definitions(cli_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")

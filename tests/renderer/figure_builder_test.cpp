@@ -87,7 +87,9 @@ TEST(FigureBuilder, CandidateLayersCarryTheirData) {
   };
   EXPECT_EQ(layer("candidates").primitives.size(), set.feasible.size());
   EXPECT_EQ(layer("paths").primitives.size(), set.references.size());
-  EXPECT_EQ(layer("selected").primitives.size(), 2 * selected.size());
+  // Per mode: its line, its end marker, and its probability (a label on a paper patch).
+  EXPECT_EQ(layer("selected").primitives.size(), 4 * selected.size());
+  for (const auto& l : figure.layers) EXPECT_EQ(l.keep_clear, l.name == "history" || l.name == "selected" || l.name == "gt") << l.name;
   for (const auto& p : layer("rejected").primitives) {
     const auto& line = std::get<render::PolylineShape>(p);
     const std::string reason = line.data.at("reason");
@@ -96,11 +98,31 @@ TEST(FigureBuilder, CandidateLayersCarryTheirData) {
     EXPECT_TRUE(known) << reason;
   }
   ASSERT_TRUE(figure.legend);
-  // The auto view frames every feasible candidate.
-  for (const auto& c : set.feasible) {
-    const render::PixelPoint p = figure.view.to_pixel({c.states.back().position.x(), c.states.back().position.y()});
+  // The auto view frames the subject: every selected mode's end is inside the image;
+  // candidates may leave it, and the legend says how many do.
+  for (const auto& s : selected) {
+    const render::PixelPoint p = figure.view.to_pixel({s.positions.back().x(), s.positions.back().y()});
     EXPECT_GE(p.x, 0.0);
     EXPECT_LT(p.x, 800.0);
+    EXPECT_GE(p.y, 0.0);
+    EXPECT_LT(p.y, 600.0);
+  }
+  std::size_t leaving = 0;
+  for (const auto& c : set.feasible)
+    for (const auto& st : c.states) {
+      const render::PixelPoint p = figure.view.to_pixel({st.position.x(), st.position.y()});
+      if (p.x < 0 || p.x > 800 || p.y < 0 || p.y > 600) {
+        ++leaving;
+        break;
+      }
+    }
+  const auto note = std::find_if(figure.legend->entries.begin(), figure.legend->entries.end(),
+                                 [](const auto& e) { return e.style == render::LegendStyle::Note; });
+  if (leaving) {
+    ASSERT_NE(note, figure.legend->entries.end());
+    EXPECT_EQ(note->label.rfind(std::to_string(leaving) + " of " + std::to_string(set.feasible.size()), 0), 0u) << note->label;
+  } else {
+    EXPECT_EQ(note, figure.legend->entries.end());
   }
   const std::string svg = render::render_svg(figure);
   const io::XmlElement root = io::parse_xml("f.svg", svg);
@@ -176,6 +198,50 @@ TEST(FigureBuilder, RealSceneRendersEveryLayer) {
     return;  // one real scene is enough
   }
   GTEST_SKIP() << "no real sample with feasible candidates";
+}
+
+}  // namespace
+}  // namespace prime::figures
+
+namespace prime::figures {
+namespace {
+
+TEST(FigureBuilder, LegendNeverCoversTheSubjectAtAnySize) {
+  const Scene scene = hand_made_scene();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), GeneratorSettings::from(default_params()));
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  std::vector<SelectedTrajectory> selected;
+  for (std::size_t i = 0; i < 6; ++i) {
+    SelectedTrajectory s;
+    for (const auto& st : set.feasible[i * set.feasible.size() / 6].states) s.positions.push_back(st.position);
+    s.probability = 0.3 / static_cast<double>(i + 1);
+    selected.push_back(s);
+  }
+  std::size_t refitted = 0;
+  // A wide, low figure: the subject runs across the middle, so no corner has room.
+  for (auto [side, height] : {std::pair{160, 160}, {300, 150}, {512, 512}, {1024, 1024}}) {
+    FigureOptions options;
+    options.width_px = side;
+    options.height_px = height;
+    options.title = "hand-made  minFDE6 12.34 m  oracle FDE 0.50 m";
+    const render::Figure figure = build_figure(scene, sample_at_19(), &set, selected, options);
+    // Too small for a legend anywhere off the subject: none rather than one that hides it.
+    if (side < 200 && !figure.legend) continue;
+    ASSERT_TRUE(figure.legend) << side;
+    const auto placement = render::legend_placement(figure);
+    ASSERT_TRUE(placement);
+    EXPECT_TRUE(placement->clear) << side;
+    for (const auto& layer : figure.layers)
+      if (layer.keep_clear)
+        for (const auto& p : layer.primitives) EXPECT_FALSE(render::primitive_meets(p, placement->box, figure.view)) << side;
+    // Text scales with the figure.
+    EXPECT_LE(figure.legend->text_px, side <= 512 ? 8.5 : 12.0);
+    const render::View first_fit = figure_view(scene, sample_at_19(), &set, selected, options);
+    refitted += figure.view.metres_per_pixel != first_fit.metres_per_pixel || figure.view.centre_x != first_fit.centre_x ||
+                figure.view.centre_y != first_fit.centre_y;
+  }
+  // The smallest figures leave no free corner: they were fitted beside a legend strip.
+  EXPECT_GT(refitted, 0u);
 }
 
 }  // namespace
