@@ -8,7 +8,7 @@ import { LAYERS, SceneView } from './scene_view.js';
 
 const $ = (id) => document.getElementById(id);
 const PAGE_SIZE = 20;
-const DEFAULT_LAYERS = LAYERS.map((l) => l.name);
+const DEFAULT_LAYERS = LAYERS.filter((l) => !l.optional).map((l) => l.name);
 
 const state = {
   scene: null, target: null, t0: null,

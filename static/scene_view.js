@@ -1,19 +1,36 @@
 // The scene view: map, agents, the target's history and ground truth, reference paths and
 // candidates drawn into an inline SVG in world coordinates (metres, y up), with wheel zoom
 // around the cursor, drag to pan, click picking of agents and candidates, hover to inspect.
+// Order, colours, widths and markers come from the figures' one style table
+// (figure_style.json), which `prime render` compiles in: the page and the PNG/SVG agree.
 const NS = 'http://www.w3.org/2000/svg';
 
-export const LAYERS = [
-  { name: 'drivable', label: 'drivable area', colour: '#e4e7eb' },
-  { name: 'map', label: 'map', colour: '#9aa3ad' },
-  { name: 'agents', label: 'agents', colour: '#4682b4' },
-  { name: 'paths', label: 'paths', colour: '#555' },
-  { name: 'rejected', label: 'rejected', colour: '#ff7f0e' },
-  { name: 'candidates', label: 'feasible', colour: '#6ea8fe' },
-  { name: 'history', label: 'target history', colour: '#f0b400' },
-  { name: 'gt', label: 'ground truth', colour: '#2e9d3a' },
-  { name: 'selected', label: 'selected K', colour: '#d62728' },
-];
+export const FIGURE_STYLE = await (await fetch(new URL('./figure_style.json', import.meta.url))).json();
+const STYLE = Object.fromEntries(FIGURE_STYLE.layers.map((l) => [l.name, l]));
+const SCORE_MAP = FIGURE_STYLE.score_map;
+
+// Colour and opacity of t in [0, 1] on the score map (stops interpolated linearly).
+export function scoreStyle(t) {
+  const stops = SCORE_MAP.stops;
+  const x = Math.min(1, Math.max(0, Number.isFinite(t) ? t : 0)) * (stops.length - 1);
+  const i = Math.min(Math.floor(x), stops.length - 1), j = Math.min(i + 1, stops.length - 1), f = x - i;
+  const rgb = (h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16));
+  const a = rgb(stops[i]), b = rgb(stops[j]);
+  const c = a.map((v, k) => Math.round(v + f * (b[k] - v)));
+  return { colour: `rgb(${c.join(',')})`, opacity: SCORE_MAP.min_opacity + (x / (stops.length - 1)) * (SCORE_MAP.max_opacity - SCORE_MAP.min_opacity) };
+}
+
+// Scores on the figures' log scale: the best is 1, `decades` below it 0.
+export function scoreFraction(score, best) {
+  return best > 0 && score > 0 ? 1 + Math.log10(score / best) / SCORE_MAP.decades : 0;
+}
+
+// In drawing order; "optional" layers (scores) start hidden. The scores layer's colour is
+// its colour bar, usable as a CSS background.
+export const LAYERS = FIGURE_STYLE.layers.map((l) => ({
+  name: l.name, label: l.label, optional: !!l.optional,
+  colour: l.name === 'scores' ? `linear-gradient(to right, ${SCORE_MAP.stops.join(', ')})` : l.colour,
+}));
 
 function el(name, attrs = {}, parent = null) {
   const node = document.createElementNS(NS, name);
@@ -144,18 +161,25 @@ export class SceneView {
   redraw() {
     this.world.replaceChildren();
     if (!this.scene) return;
-    const layer = (name, extra = {}) => el('g', { 'data-layer': name, ...extra }, this.world);
+    // One group per layer, created in the style table's order so that later layers draw
+    // on top (the truth last); rejected candidates get a group per reason inside theirs.
+    const groups = Object.fromEntries(FIGURE_STYLE.layers.map((l) => [l.name, el('g', { 'data-layer': l.name }, this.world)]));
+    const layer = (name, extra = {}) => (Object.keys(extra).length ? el('g', { 'data-layer': name, ...extra }, groups[name]) : groups[name]);
     const stroke = (colour, width, extra = {}) => ({ fill: 'none', stroke: colour, 'stroke-width': width, 'vector-effect': 'non-scaling-stroke', ...extra });
+    // A marker of constant pixel size at (x, y): a zero-length stroke with a square or round cap.
+    const marker = (x, y, colour, px, cap, parent, extra = {}) =>
+      el('polyline', { points: `${fmt(x)},${fmt(y)} ${fmt(x)},${fmt(y)}`, ...stroke(colour, px, { 'stroke-linecap': cap, ...extra }) }, parent);
+    const S = STYLE;
 
     const drivable = layer('drivable');
-    for (const area of this.scene.map.drivable_areas) el('polygon', { points: pointsOf(area.boundary), fill: '#e4e7eb', stroke: 'none' }, drivable);
+    for (const area of this.scene.map.drivable_areas) el('polygon', { points: pointsOf(area.boundary), fill: S.drivable.colour, stroke: 'none' }, drivable);
     const map = layer('map');
     for (const lane of this.scene.map.lanes) {
       if (!this.scene.map.drivable_areas.length) {
-        el('polygon', { points: pointsOf(lane.left.concat([...lane.right].reverse())), fill: '#eceef1', stroke: 'none' }, drivable);
+        el('polygon', { points: pointsOf(lane.left.concat([...lane.right].reverse())), fill: S.map.fill || S.map.colour, stroke: 'none' }, drivable);
       }
-      el('polyline', { points: pointsOf(lane.left), ...stroke('#9aa3ad', 1) }, map);
-      el('polyline', { points: pointsOf(lane.right), ...stroke('#9aa3ad', 1) }, map);
+      el('polyline', { points: pointsOf(lane.left), ...stroke(S.map.colour, S.map.width) }, map);
+      el('polyline', { points: pointsOf(lane.right), ...stroke(S.map.colour, S.map.width) }, map);
       el('polyline', { points: pointsOf(lane.centerline), ...stroke('#c9ced4', 1, { 'stroke-dasharray': '3 4' }) }, map);
     }
 
@@ -163,28 +187,50 @@ export class SceneView {
     if (p) {
       const paths = layer('paths');
       for (const path of p.paths) {
-        el('polyline', { points: pointsOf(path.centerline), ...stroke(path.reachable ? '#555' : '#bbb', 1.5, { 'stroke-dasharray': '6 4' }) }, paths);
+        el('polyline', { points: pointsOf(path.centerline), ...stroke(path.reachable ? S.paths.colour : '#bbb', S.paths.width, { 'stroke-dasharray': (S.paths.dash || [6, 4]).join(' '), opacity: S.paths.opacity }) }, paths);
       }
       const colours = new Map((p.reasons || []).map((r) => [r.name, r.colour]));
       const byReason = new Map();
       p.rejected_candidates.forEach((c, i) => {
         if (!c.states) return;
         if (!byReason.has(c.reason)) byReason.set(c.reason, layer('rejected', { 'data-reason': c.reason }));
-        el('polyline', { points: columnPoints(c.states.x, c.states.y), ...stroke(colours.get(c.reason) || '#999', 0.8, { opacity: 0.5 }), 'data-rejected': i }, byReason.get(c.reason));
+        el('polyline', { points: columnPoints(c.states.x, c.states.y), ...stroke(colours.get(c.reason) || S.rejected.colour, S.rejected.width, { opacity: S.rejected.opacity }), 'data-rejected': i }, byReason.get(c.reason));
       });
       const feasible = layer('candidates');
       p.feasible_candidates.forEach((c, i) => {
         if (!c.states) return;
-        el('polyline', { points: columnPoints(c.states.x, c.states.y), ...stroke('#6ea8fe', 0.8, { opacity: 0.7 }), 'data-feasible': i }, feasible);
+        el('polyline', { points: columnPoints(c.states.x, c.states.y), ...stroke(S.candidates.colour, S.candidates.width, { opacity: S.candidates.opacity }), 'data-feasible': i }, feasible);
       });
-      const gt = layer('gt');
-      if (p.ground_truth) el('polyline', { points: columnPoints(p.ground_truth.x, p.ground_truth.y), ...stroke('#2e9d3a', 3) }, gt);
+      // The evaluator's score of every feasible candidate, as the figures colour it: best on top.
+      const scores = p.prediction && p.prediction.scores;
+      if (scores && scores.length === p.feasible_candidates.length) {
+        const scored = layer('scores');
+        const best = Math.max(0, ...scores.filter(Number.isFinite));
+        const order = scores.map((s, i) => i).sort((a, b) => scores[a] - scores[b]);
+        for (const i of order) {
+          const c = p.feasible_candidates[i];
+          if (!c.states) continue;
+          const { colour, opacity } = scoreStyle(scoreFraction(scores[i], best));
+          el('polyline', { points: columnPoints(c.states.x, c.states.y), ...stroke(colour, S.scores.width, { opacity }), 'data-feasible': i, 'data-score': scores[i] }, scored);
+        }
+      }
       const selected = layer('selected');
       if (p.prediction) {
         for (const t of p.prediction.trajectories) {
-          el('polyline', { points: columnPoints(t.x, t.y), ...stroke('#d62728', 2.5) }, selected);
+          el('polyline', { points: columnPoints(t.x, t.y), ...stroke(S.selected.colour, S.selected.width) }, selected);
           const n = t.x.length - 1;
-          el('circle', { cx: t.x[n], cy: t.y[n], r: 0.7, fill: '#d62728' }, selected);
+          marker(t.x[n], t.y[n], S.selected.colour, S.selected.marker_px, 'round', selected, { 'data-probability': t.probability });
+        }
+      }
+      const gt = layer('gt');
+      if (p.ground_truth) {
+        el('polyline', { points: columnPoints(p.ground_truth.x, p.ground_truth.y), ...stroke(S.gt.colour, S.gt.width) }, gt);
+        const xs = p.ground_truth.x, ys = p.ground_truth.y;
+        let n = xs.length - 1;
+        while (n >= 0 && (xs[n] === null || ys[n] === null)) --n;
+        if (n >= 0) {
+          marker(xs[n], ys[n], S.gt.marker_outline || FIGURE_STYLE.outline, S.gt.marker_px + 3, 'square', gt);
+          marker(xs[n], ys[n], S.gt.colour, S.gt.marker_px, 'square', gt, { 'data-kind': 'ground-truth-end' });
         }
       }
     }
@@ -197,9 +243,9 @@ export class SceneView {
       const from = Math.max(0, this.t0 - 20);
       if (isTarget) {
         const steps = p && p.sample ? p.sample.history_steps : 20;
-        el('polyline', { points: columnPoints(track.x, track.y, Math.max(0, this.t0 - steps + 1), this.t0 + 1), ...stroke('#f0b400', 3) }, history);
+        el('polyline', { points: columnPoints(track.x, track.y, Math.max(0, this.t0 - steps + 1), this.t0 + 1), ...stroke(S.history.colour, S.history.width) }, history);
       } else {
-        el('polyline', { points: columnPoints(track.x, track.y, from, this.t0 + 1), ...stroke('#8fb3d4', 1) }, agents);
+        el('polyline', { points: columnPoints(track.x, track.y, from, this.t0 + 1), ...stroke(S.agents.colour, 1, { opacity: S.agents.opacity }) }, agents);
       }
       const length = track.size ? track.size.length : track.vehicle ? 4.5 : 1;
       const width = track.size ? track.size.width : track.vehicle ? 2 : 1;
@@ -212,10 +258,11 @@ export class SceneView {
       el('rect', {
         x: -length / 2, y: -width / 2, width: length, height: width, rx: 0.3,
         transform: `translate(${fmt(track.x[this.t0])} ${fmt(track.y[this.t0])}) rotate(${fmt(deg)})`,
-        fill: isTarget ? '#f0b400' : track.vehicle ? '#4682b4' : '#9db7cc',
-        stroke: isTarget ? '#7a5b00' : '#2c5577', 'stroke-width': 1, 'vector-effect': 'non-scaling-stroke',
+        fill: isTarget ? S.history.colour : track.vehicle ? S.agents.colour : '#9db7cc',
+        'fill-opacity': isTarget ? S.history.fill_opacity : S.agents.fill_opacity,
+        stroke: FIGURE_STYLE.outline, 'stroke-width': 1, 'vector-effect': 'non-scaling-stroke',
         'data-track': track.id,
-      }, agents);
+      }, isTarget ? history : agents);
     }
     this.setLayers(this.visible, this.hiddenReasons);
     if (this.selected) this.select(this.selected);
