@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <tuple>
 
 namespace prime::cli {
 
@@ -112,8 +113,12 @@ bool needs_candidates(const std::vector<std::string>& layers) {
 }
 
 bool wants_selected(const std::vector<std::string>& layers) {
-  return std::find(layers.begin(), layers.end(), "selected") != layers.end() ||
-         std::find(layers.begin(), layers.end(), "scores") != layers.end();
+  return std::find(layers.begin(), layers.end(), "selected") != layers.end();
+}
+
+// Layers only the evaluator can fill.
+bool wants_model(const std::vector<std::string>& layers) {
+  return wants_selected(layers) || std::find(layers.begin(), layers.end(), "scores") != layers.end();
 }
 
 // The evaluator's K choices as the figure builder draws them, and its score of every
@@ -212,10 +217,65 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
       right_k.push_back(std::move(t));
     }
   } else {
-    throw UsageError("--compare expects modes or ranker, got '" + what + "'");
+    throw UsageError("--compare expects modes, ranker or params, got '" + what + "'");
   }
   return {{figures::build_figure(scene, sample, &set, left_k, left), scene.id},
           {figures::build_figure(scene, sample, &set, right_k, right), scene.id}};
+}
+
+// Why a sample was missed, for its caption. The oracle within the miss threshold: the
+// set held a good candidate and the evaluator ranked it out ("evaluator miss"). Otherwise
+// the generator never produced one; when a rejected candidate ended within the threshold
+// of the truth, the check that rejected the nearest such is the reason.
+std::string miss_stage(const CandidateSet& set, const Polyline& truth, std::optional<double> oracle_fde,
+                       double miss_threshold_m) {
+  if (oracle_fde && *oracle_fde <= miss_threshold_m) return "evaluator miss";
+  if (truth.empty()) return "generator miss";
+  const Vec2 end = truth.back();
+  const Candidate* nearest = nullptr;
+  double nearest_m = miss_threshold_m;
+  for (const auto& c : set.rejected)
+    if (!c.states.empty())
+      if (const double d = (c.states.back().position - end).norm(); d <= nearest_m) {
+        nearest_m = d;
+        nearest = &c;
+      }
+  return nearest ? std::string("generator miss: ") + to_string(nearest->reason) : "generator miss: none sampled near";
+}
+
+// One sample under two parameter sets, side by side (--compare params --against ...):
+// each side runs the generator and the evaluator with its own set, and each caption
+// states the values in which the sets differ.
+std::vector<Tile> parameter_comparison_tiles(const Scene& scene, const PredictionSample& sample, const ParamSet& a,
+                                             const std::string& against, const figures::FigureOptions& base,
+                                             const Evaluator& model) {
+  ParamSet b = a;
+  for (const auto& assignment : split(against, ',')) {
+    try {
+      b.set_from_assignment(assignment);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--against: ") + e.what());
+    }
+  }
+  std::string left_diff, right_diff;
+  for (const auto& spec : a.specs()) {
+    if (a.get(spec.name) == b.get(spec.name)) continue;
+    char one[160];
+    std::snprintf(one, sizeof one, "%s%s=%g", left_diff.empty() ? "" : ", ", spec.name.c_str(), a.get(spec.name));
+    left_diff += one;
+    std::snprintf(one, sizeof one, "%s%s=%g", right_diff.empty() ? "" : ", ", spec.name.c_str(), b.get(spec.name));
+    right_diff += one;
+  }
+  if (left_diff.empty()) throw UsageError("--against " + against + " changes no parameter: both sides would be the same");
+  std::vector<Tile> tiles;
+  for (const auto& [params, diff, name] : {std::tuple<const ParamSet*, std::string, const char*>{&a, left_diff, "A"}, {&b, right_diff, "B"}}) {
+    const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(*params));
+    const ModelChoice choice = model_choice(model, scene, sample, set, *params);
+    figures::FigureOptions options = base;
+    options.title = scene.id + "  " + sample.target_id + "  " + name + ": " + diff;
+    tiles.push_back({figures::build_figure(scene, sample, &set, choice.selected, options, choice.scores), scene.id});
+  }
+  return tiles;
 }
 
 // The paper's failure-case figure: every sample of the dataset is predicted, those whose
@@ -228,6 +288,7 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
     std::size_t scene;
     PredictionSample sample;
     std::optional<double> oracle_fde;  // the best feasible candidate's FDE: could the set have done it?
+    std::string why;                   // which stage missed, and for the generator what it rejected
   };
   const SampleSettings sample_settings = SampleSettings::from(params);
   const GeneratorSettings generator = GeneratorSettings::from(params);
@@ -254,7 +315,8 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
       const SampleMetrics m = forecast_metrics(forecast, *gt, predict.k, metrics);
       if (!m.miss) continue;
       const auto best = oracle(set, scene, sample, metrics.miss_threshold_m);
-      failures.push_back({m.min_fde, scenes.size() - 1, sample, best ? std::optional(best->fde) : std::nullopt});
+      failures.push_back({m.min_fde, scenes.size() - 1, sample, best ? std::optional(best->fde) : std::nullopt,
+                          miss_stage(set, *gt, best ? std::optional(best->fde) : std::nullopt, metrics.miss_threshold_m)});
     }
     std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";
   }
@@ -264,10 +326,11 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
   for (const Failure& f : failures) {
     char caption[96];
     if (f.oracle_fde)
-      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m  oracle FDE %.2f m", f.fde, *f.oracle_fde);
+      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m  oracle %.2f m", f.fde, *f.oracle_fde);
     else
       std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
-    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, scenes[f.scene].id + caption, &model));
+    const std::string title = scenes[f.scene].id + caption + (f.why.empty() ? "" : "  " + f.why);
+    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, title, &model));
   }
   return tiles;
 }
@@ -320,7 +383,7 @@ int render(const ParsedArgs& args) {
   // Without --layers the default model is loaded too, so that the first figure shows
   // what PRIME predicted; only when that file is absent does it fall back to the
   // candidates alone.
-  const bool model_needed = args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare");
+  const bool model_needed = args.has("model") || wants_model(options.layers) || args.has("failures") || args.has("compare");
   const std::string model_path = resolve_model_path(args.get("model"));
   if (model_needed || (!args.has("layers") && std::filesystem::exists(model_path))) {
     start_torch_program(args);
@@ -343,7 +406,13 @@ int render(const ParsedArgs& args) {
   if (args.has("compare")) {
     const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
     const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
-    tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
+    if (*args.get("compare") == "params") {
+      if (!args.has("against")) throw UsageError("--compare params needs --against NAME=VALUE[,NAME=VALUE...]");
+      tiles = parameter_comparison_tiles(scene, sample, params, args.require("against"), options, *model);
+    } else {
+      if (args.has("against")) throw UsageError("--against goes with --compare params");
+      tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
+    }
     scene_ids.clear();
     columns = 2;
   }
@@ -393,7 +462,10 @@ std::vector<CommandSpec> render_commands() {
                         {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
                         {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
                         {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
-                        {"compare", "modes|ranker", "one sample twice, side by side: candidate set vs selected modes, or PRIME vs the ranker"},
+                        {"compare", "modes|ranker|params",
+                         "one sample twice, side by side: candidate set vs selected modes, PRIME vs the ranker, or "
+                         "two parameter sets (--against), each caption stating where they differ"},
+                        {"against", "NAME=VALUE,...", "with --compare params: the second set, the first changed by these"},
                         {"failures", "", "with --grid: the worst samples of the dataset (minFDE6 above the miss threshold), worst first"},
                         {"limit", "N", "with --failures: scan at most N samples"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},

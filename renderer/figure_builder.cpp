@@ -528,6 +528,7 @@ render::Figure build_in_view(const Scene& scene, const PredictionSample& sample,
     for (const auto& s : selected) top = std::max(top, s.probability);
     const double label_px = text_px + 1.0;
     std::vector<render::PixelRect> label_boxes;
+    std::vector<render::Primitive> labels;  // after every mode, so that no line crosses a number
     for (std::size_t i = 0; i < selected.size(); ++i) {
       const SelectedTrajectory& s = selected[i];
       if (s.positions.empty()) continue;
@@ -566,13 +567,14 @@ render::Figure build_in_view(const Scene& scene, const PredictionSample& sample,
       patch.points = {figure.view.to_world({b.x0 - 1.5, b.y0 - 1.0}), figure.view.to_world({b.x1 + 1.5, b.y0 - 1.0}),
                       figure.view.to_world({b.x1 + 1.5, b.y1 + 1.0}), figure.view.to_world({b.x0 - 1.5, b.y1 + 1.0})};
       patch.fill = Rgba::hex(0xffffff);
-      patch.fill_opacity = 0.8;
+      patch.fill_opacity = 0.92;
       patch.data = {{"kind", "probability-patch"}, {"rank", std::to_string(i)}};
-      layer.primitives.push_back(std::move(patch));
+      labels.push_back(std::move(patch));
       label.at = figure.view.to_world(pos);
       label.data = {{"kind", "probability"}, {"rank", std::to_string(i)}};
-      layer.primitives.push_back(std::move(label));
+      labels.push_back(std::move(label));
     }
+    for (auto& l : labels) layer.primitives.push_back(std::move(l));
     legend_groups[kSample].push_back({st.colour, render::LegendStyle::Line,
                                       "selected (K=" + std::to_string(selected.size()) +
                                           (options.probabilities ? ", p at end)" : ")")});

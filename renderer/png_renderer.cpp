@@ -67,15 +67,24 @@ void main() {
 }
 )";
 
+constexpr const char* kSolidFragmentShader = R"(#version 330 core
+in vec4 v_colour;
+in vec2 v_texel;
+out vec4 fragment;
+void main() { fragment = v_colour; }
+)";
+
 // Text quads sit on whole pixels with one texel per pixel, so the pixel centre reads its
-// own texel: FreeType's anti-aliased coverage arrives unfiltered.
-constexpr const char* kFragmentShader = R"(#version 330 core
+// own texel: FreeType's anti-aliased coverage arrives unfiltered. A program of its own:
+// llvmpipe runs both sides of a per-fragment branch, so one shader for both would make
+// every map polygon pay for a texture fetch.
+constexpr const char* kTextFragmentShader = R"(#version 330 core
 in vec4 v_colour;
 in vec2 v_texel;
 uniform sampler2D atlas;
 out vec4 fragment;
 void main() {
-  float coverage = v_texel.x < 0.0 ? 1.0 : texelFetch(atlas, ivec2(v_texel), 0).r;
+  float coverage = texelFetch(atlas, ivec2(v_texel), 0).r;
   if (coverage <= 0.0) discard;
   fragment = vec4(v_colour.rgb, v_colour.a * coverage);
 }
@@ -326,8 +335,15 @@ struct PngRenderer::Impl {
   bool core = false;
   int samples = 4;
   std::string description;
-  GLuint program = 0, vertex_array = 0, vertex_buffer = 0, index_buffer = 0;
-  GLint viewport_uniform = -1, atlas_uniform = -1;
+  GLuint program = 0, text_program = 0, vertex_array = 0, vertex_buffer = 0, index_buffer = 0;
+  GLint viewport_uniform = -1, text_viewport_uniform = -1, atlas_uniform = -1;
+  // Index ranges of the mesh in drawing order, each drawn with the solid or the text
+  // program: switching per run keeps the primitives' order exact.
+  struct DrawRun {
+    std::size_t first = 0, count = 0;
+    bool text = false;
+  };
+  std::vector<DrawRun> runs;
   GLuint atlas_texture = 0;
   TextAtlas atlas;
   TextBitmapCache text_cache;
@@ -382,6 +398,7 @@ struct PngRenderer::Impl {
       if (index_buffer) gl.glDeleteBuffers(1, &index_buffer);
       if (vertex_array) gl.glDeleteVertexArrays(1, &vertex_array);
       if (program) gl.glDeleteProgram(program);
+      if (text_program) gl.glDeleteProgram(text_program);
       if (atlas_texture) gl.glDeleteTextures(1, &atlas_texture);
       gl.glFinish();
     }
@@ -405,24 +422,32 @@ struct PngRenderer::Impl {
     return shader;
   }
 
-  void build_program() {
+  GLuint link(const char* fragment_source) {
     const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-    program = gl.glCreateProgram();
-    gl.glAttachShader(program, vs);
-    gl.glAttachShader(program, fs);
-    gl.glLinkProgram(program);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source);
+    const GLuint linked = gl.glCreateProgram();
+    gl.glAttachShader(linked, vs);
+    gl.glAttachShader(linked, fs);
+    gl.glLinkProgram(linked);
     gl.glDeleteShader(vs);
     gl.glDeleteShader(fs);
     GLint ok = 0;
-    gl.glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    gl.glGetProgramiv(linked, GL_LINK_STATUS, &ok);
     if (!ok) {
       char log[1024] = {};
-      gl.glGetProgramInfoLog(program, sizeof log, nullptr, log);
+      gl.glGetProgramInfoLog(linked, sizeof log, nullptr, log);
+      gl.glDeleteProgram(linked);
       throw std::runtime_error(std::string("OSMesa: shader program does not link: ") + log);
     }
+    return linked;
+  }
+
+  void build_program() {
+    program = link(kSolidFragmentShader);
+    text_program = link(kTextFragmentShader);
     viewport_uniform = gl.glGetUniformLocation(program, "viewport");
-    atlas_uniform = gl.glGetUniformLocation(program, "atlas");
+    text_viewport_uniform = gl.glGetUniformLocation(text_program, "viewport");
+    atlas_uniform = gl.glGetUniformLocation(text_program, "atlas");
     gl.glGenTextures(1, &atlas_texture);
     gl.glBindTexture(GL_TEXTURE_2D, atlas_texture);
     gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -492,12 +517,21 @@ struct PngRenderer::Impl {
     const double slots = 2.0 * static_cast<double>(count) + 2.0;
     std::size_t index = 0;
     MeshBuilder builder{mesh, figure.view, atlas, text_cache};
+    runs.clear();
     const auto add_layer = [&](const Layer& layer) {
       for (const auto& p : layer.primitives) {
         builder.fill_depth = static_cast<float>(1.0 - (2.0 * static_cast<double>(index) + 1.0) / slots);
         builder.stroke_depth = static_cast<float>(1.0 - (2.0 * static_cast<double>(index) + 2.0) / slots);
+        const std::size_t before = mesh.indices().size();
         std::visit(builder, p);
         ++index;
+        const std::size_t added = mesh.indices().size() - before;
+        if (added == 0) continue;
+        const bool text = std::holds_alternative<TextLabel>(p);
+        if (!runs.empty() && runs.back().text == text)
+          runs.back().count += added;
+        else
+          runs.push_back({before, added, text});
       }
     };
     for (const auto& layer : figure.layers) add_layer(layer);
@@ -525,11 +559,13 @@ struct PngRenderer::Impl {
     gl.glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl.glEnable(GL_MULTISAMPLE);
 
+    gl.glUseProgram(text_program);
+    gl.glUniform2f(text_viewport_uniform, static_cast<float>(width), static_cast<float>(height));
+    gl.glUniform1i(atlas_uniform, 0);
     gl.glUseProgram(program);
     gl.glUniform2f(viewport_uniform, static_cast<float>(width), static_cast<float>(height));
     gl.glActiveTexture(GL_TEXTURE0);
     gl.glBindTexture(GL_TEXTURE_2D, atlas_texture);
-    gl.glUniform1i(atlas_uniform, 0);
     if (atlas.height() > 0) {
       gl.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
       gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas.width(), atlas.height(), 0, GL_RED, GL_UNSIGNED_BYTE, atlas.data());
@@ -539,8 +575,11 @@ struct PngRenderer::Impl {
            mesh.vertices().size() * sizeof(GlVertex));
     upload(GL_ELEMENT_ARRAY_BUFFER, index_buffer, index_capacity, mesh.indices().data(),
            mesh.indices().size() * sizeof(std::uint32_t));
-    if (!mesh.indices().empty())
-      gl.glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices().size()), GL_UNSIGNED_INT, nullptr);
+    for (const DrawRun& run : runs) {
+      gl.glUseProgram(run.text ? text_program : program);
+      gl.glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(run.count), GL_UNSIGNED_INT,
+                        reinterpret_cast<const void*>(run.first * sizeof(std::uint32_t)));
+    }
     triangles = mesh.triangle_count();
 
     gl.glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);

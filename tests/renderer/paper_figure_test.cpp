@@ -217,6 +217,15 @@ TEST(PaperFigure, FailureGridLegendsNeverCoverTheSubject) {
   for (const auto& tile : doc.child("svg").children("svg")) {
     ++tiles;
     const std::string id = tile.attribute("data-tile").as_string();
+    // The caption says how far off PRIME was, what the best candidate could do, and which
+    // stage missed.
+    const auto titles = of_kind(tile, "title");
+    ASSERT_EQ(titles.size(), 1u) << "tile " << id;
+    const std::string caption = titles[0].child_value();
+    EXPECT_NE(caption.find("minFDE6 "), std::string::npos) << caption;
+    EXPECT_NE(caption.find(" oracle "), std::string::npos) << caption;
+    EXPECT_TRUE(caption.find("evaluator miss") != std::string::npos || caption.find("generator miss") != std::string::npos)
+        << caption;
     const auto boxes = of_kind(tile, "legend-box");
     ASSERT_EQ(boxes.size(), 1u) << "tile " << id;
     const Rect legend = bounding_rect(points_of(boxes[0]));
