@@ -195,7 +195,7 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
     left.title = head + "candidate set: " + std::to_string(set.feasible.size()) + " feasible";
     right.layers = without(base.layers, {"candidates", "rejected", "paths"});
     if (!wants_selected(right.layers)) right.layers.push_back("selected");
-    right.title = head + "PRIME: " + std::to_string(prime_k.size()) + " selected by the evaluator";
+    right.title = head + "PRIME, K selected: " + std::to_string(prime_k.size()) + " of " + std::to_string(set.feasible.size());
     right_k = prime_k;
     left_k.clear();
   } else if (what == "ranker") {
