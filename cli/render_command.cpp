@@ -19,8 +19,10 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <tuple>
 
 namespace prime::cli {
 
@@ -100,6 +102,7 @@ figures::FigureOptions figure_options(const ParsedArgs& args, std::pair<int, int
     if (!(*options.metres_per_pixel > 0.0)) throw UsageError("--mpp must be positive");
   }
   options.legend = !args.has("no-legend");
+  options.probabilities = !args.has("no-probs");
   return options;
 }
 
@@ -113,20 +116,37 @@ bool wants_selected(const std::vector<std::string>& layers) {
   return std::find(layers.begin(), layers.end(), "selected") != layers.end();
 }
 
-// The evaluator's K choices as the figure builder draws them.
-std::vector<figures::SelectedTrajectory> selected_trajectories(const Evaluator& model, const Scene& scene,
-                                                               const PredictionSample& sample, const CandidateSet& set,
-                                                               const ParamSet& params) {
+// Layers only the evaluator can fill.
+bool wants_model(const std::vector<std::string>& layers) {
+  return wants_selected(layers) || std::find(layers.begin(), layers.end(), "scores") != layers.end();
+}
+
+// The evaluator's K choices as the figure builder draws them, and its score of every
+// feasible candidate (the scores layer).
+struct ModelChoice {
   std::vector<figures::SelectedTrajectory> selected;
-  if (set.feasible.empty()) return selected;
+  std::vector<double> scores;
+};
+
+ModelChoice model_choice(const Evaluator& model, const Scene& scene, const PredictionSample& sample,
+                         const CandidateSet& set, const ParamSet& params) {
+  ModelChoice out;
+  if (set.feasible.empty()) return out;
   const Prediction p = model.predict(scene, sample, set, PredictSettings::from(params));
   for (const auto& t : p.trajectories) {
     figures::SelectedTrajectory s;
     for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
     s.probability = t.probability;
-    selected.push_back(std::move(s));
+    out.selected.push_back(std::move(s));
   }
-  return selected;
+  out.scores = p.scores;
+  return out;
+}
+
+std::vector<figures::SelectedTrajectory> selected_trajectories(const Evaluator& model, const Scene& scene,
+                                                               const PredictionSample& sample, const CandidateSet& set,
+                                                               const ParamSet& params) {
+  return model_choice(model, scene, sample, set, params).selected;
 }
 
 struct Tile {
@@ -141,9 +161,8 @@ Tile tile_for(const Scene& scene, const PredictionSample& sample, const ParamSet
   if (needs_candidates(options.layers) || model) {
     const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
     if (!set.failure.empty()) std::cerr << "warning: " << scene.id << ": no candidates: " << set.failure << "\n";
-    const auto selected = model ? selected_trajectories(*model, scene, sample, set, params)
-                                : std::vector<figures::SelectedTrajectory>{};
-    return {figures::build_figure(scene, sample, &set, selected, options), scene.id};
+    const ModelChoice choice = model ? model_choice(*model, scene, sample, set, params) : ModelChoice{};
+    return {figures::build_figure(scene, sample, &set, choice.selected, options, choice.scores), scene.id};
   }
   return {figures::build_figure(scene, sample, nullptr, {}, options), scene.id};
 }
@@ -173,10 +192,10 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
   std::vector<figures::SelectedTrajectory> left_k = prime_k, right_k;
   if (what == "modes") {
     left.layers = without(base.layers, {"selected"});
-    left.title = head + "candidate set";
+    left.title = head + "candidate set: " + std::to_string(set.feasible.size()) + " feasible";
     right.layers = without(base.layers, {"candidates", "rejected", "paths"});
     if (!wants_selected(right.layers)) right.layers.push_back("selected");
-    right.title = head + "PRIME, K selected";
+    right.title = head + "PRIME, K selected: " + std::to_string(prime_k.size()) + " of " + std::to_string(set.feasible.size());
     right_k = prime_k;
     left_k.clear();
   } else if (what == "ranker") {
@@ -184,9 +203,12 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
     right.layers = left.layers;
     for (auto* o : {&left, &right})
       if (!wants_selected(o->layers)) o->layers.push_back("selected");
-    left.title = head + "PRIME";
-    right.title = head + "lane-following ranker";
     const PredictSettings predict = PredictSettings::from(params);
+    // The two sides share candidates, K and NMS radius; only the scoring differs.
+    char shared[64];
+    std::snprintf(shared, sizeof shared, "  (K=%zu, NMS %.3g m)", static_cast<std::size_t>(predict.k), predict.nms_threshold_m);
+    left.title = head + "scored by PRIME's learned evaluator" + shared;
+    right.title = head + "scored by lane-following ranker" + shared;
     const RankedCandidates ranked = rank_by_lane_following(set, predict.k, predict.nms_threshold_m);
     for (std::size_t i = 0; i < ranked.chosen.size(); ++i) {
       figures::SelectedTrajectory t;
@@ -195,10 +217,65 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
       right_k.push_back(std::move(t));
     }
   } else {
-    throw UsageError("--compare expects modes or ranker, got '" + what + "'");
+    throw UsageError("--compare expects modes, ranker or params, got '" + what + "'");
   }
   return {{figures::build_figure(scene, sample, &set, left_k, left), scene.id},
           {figures::build_figure(scene, sample, &set, right_k, right), scene.id}};
+}
+
+// Why a sample was missed, for its caption. The oracle within the miss threshold: the
+// set held a good candidate and the evaluator ranked it out ("evaluator miss"). Otherwise
+// the generator never produced one; when a rejected candidate ended within the threshold
+// of the truth, the check that rejected the nearest such is the reason.
+std::string miss_stage(const CandidateSet& set, const Polyline& truth, std::optional<double> oracle_fde,
+                       double miss_threshold_m) {
+  if (oracle_fde && *oracle_fde <= miss_threshold_m) return "evaluator miss";
+  if (truth.empty()) return "generator miss";
+  const Vec2 end = truth.back();
+  const Candidate* nearest = nullptr;
+  double nearest_m = miss_threshold_m;
+  for (const auto& c : set.rejected)
+    if (!c.states.empty())
+      if (const double d = (c.states.back().position - end).norm(); d <= nearest_m) {
+        nearest_m = d;
+        nearest = &c;
+      }
+  return nearest ? std::string("generator miss: ") + to_string(nearest->reason) : "generator miss: none sampled near";
+}
+
+// One sample under two parameter sets, side by side (--compare params --against ...):
+// each side runs the generator and the evaluator with its own set, and each caption
+// states the values in which the sets differ.
+std::vector<Tile> parameter_comparison_tiles(const Scene& scene, const PredictionSample& sample, const ParamSet& a,
+                                             const std::string& against, const figures::FigureOptions& base,
+                                             const Evaluator& model) {
+  ParamSet b = a;
+  for (const auto& assignment : split(against, ',')) {
+    try {
+      b.set_from_assignment(assignment);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--against: ") + e.what());
+    }
+  }
+  std::string left_diff, right_diff;
+  for (const auto& spec : a.specs()) {
+    if (a.get(spec.name) == b.get(spec.name)) continue;
+    char one[160];
+    std::snprintf(one, sizeof one, "%s%s=%g", left_diff.empty() ? "" : ", ", spec.name.c_str(), a.get(spec.name));
+    left_diff += one;
+    std::snprintf(one, sizeof one, "%s%s=%g", right_diff.empty() ? "" : ", ", spec.name.c_str(), b.get(spec.name));
+    right_diff += one;
+  }
+  if (left_diff.empty()) throw UsageError("--against " + against + " changes no parameter: both sides would be the same");
+  std::vector<Tile> tiles;
+  for (const auto& [params, diff, name] : {std::tuple<const ParamSet*, std::string, const char*>{&a, left_diff, "A"}, {&b, right_diff, "B"}}) {
+    const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(*params));
+    const ModelChoice choice = model_choice(model, scene, sample, set, *params);
+    figures::FigureOptions options = base;
+    options.title = scene.id + "  " + sample.target_id + "  " + name + ": " + diff;
+    tiles.push_back({figures::build_figure(scene, sample, &set, choice.selected, options, choice.scores), scene.id});
+  }
+  return tiles;
 }
 
 // The paper's failure-case figure: every sample of the dataset is predicted, those whose
@@ -210,6 +287,8 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
     double fde;
     std::size_t scene;
     PredictionSample sample;
+    std::optional<double> oracle_fde;  // the best feasible candidate's FDE: could the set have done it?
+    std::string why;                   // which stage missed, and for the generator what it rejected
   };
   const SampleSettings sample_settings = SampleSettings::from(params);
   const GeneratorSettings generator = GeneratorSettings::from(params);
@@ -234,7 +313,10 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
         forecast.probabilities.push_back(t.probability);
       }
       const SampleMetrics m = forecast_metrics(forecast, *gt, predict.k, metrics);
-      if (m.miss) failures.push_back({m.min_fde, scenes.size() - 1, sample});
+      if (!m.miss) continue;
+      const auto best = oracle(set, scene, sample, metrics.miss_threshold_m);
+      failures.push_back({m.min_fde, scenes.size() - 1, sample, best ? std::optional(best->fde) : std::nullopt,
+                          miss_stage(set, *gt, best ? std::optional(best->fde) : std::nullopt, metrics.miss_threshold_m)});
     }
     std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";
   }
@@ -242,9 +324,13 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& p
   if (failures.size() > count) failures.resize(count);
   std::vector<Tile> tiles;
   for (const Failure& f : failures) {
-    char caption[64];
-    std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
-    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, scenes[f.scene].id + caption, &model));
+    char caption[96];
+    if (f.oracle_fde)
+      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m  oracle %.2f m", f.fde, *f.oracle_fde);
+    else
+      std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
+    const std::string title = scenes[f.scene].id + caption + (f.why.empty() ? "" : "  " + f.why);
+    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, title, &model));
   }
   return tiles;
 }
@@ -294,11 +380,18 @@ int render(const ParsedArgs& args) {
   // incompatible model file fails here, before any scene is loaded.
   std::optional<Evaluator> model;
   if (args.has("compare") && grid) throw UsageError("--compare draws one sample: leave out --grid");
-  if (args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare")) {
+  // Without --layers the default model is loaded too, so that the first figure shows
+  // what PRIME predicted; only when that file is absent does it fall back to the
+  // candidates alone.
+  const bool model_needed = args.has("model") || wants_model(options.layers) || args.has("failures") || args.has("compare");
+  const std::string model_path = resolve_model_path(args.get("model"));
+  if (model_needed || (!args.has("layers") && std::filesystem::exists(model_path))) {
     start_torch_program(args);
-    model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
+    model.emplace(load_model_for(model_path, params));
     // With a model and no explicit layer list, its K choices are drawn too.
     if (!args.has("layers") && !wants_selected(options.layers)) options.layers.push_back("selected");
+  } else if (!args.has("layers")) {
+    std::cerr << "render: no model at " << model_path << ": drawing the candidates without the selected modes\n";
   }
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
@@ -313,7 +406,13 @@ int render(const ParsedArgs& args) {
   if (args.has("compare")) {
     const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
     const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
-    tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
+    if (*args.get("compare") == "params") {
+      if (!args.has("against")) throw UsageError("--compare params needs --against NAME=VALUE[,NAME=VALUE...]");
+      tiles = parameter_comparison_tiles(scene, sample, params, args.require("against"), options, *model);
+    } else {
+      if (args.has("against")) throw UsageError("--against goes with --compare params");
+      tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
+    }
     scene_ids.clear();
     columns = 2;
   }
@@ -354,19 +453,24 @@ std::vector<CommandSpec> render_commands() {
                         {"target", "ID", "target track (default: the scene's first sample)"},
                         {"t0", "STEP", "current step index (default: the sample's)"},
                         {"layers", "LIST",
-                         "comma-separated: drivable,map,agents,paths,rejected,candidates,history,gt "
-                         "(default: all of them)"},
+                         "comma-separated, from: drivable,map,agents,paths,rejected,candidates,scores,history,"
+                         "selected,gt (default: all but scores; selected when a model is loaded, which the "
+                         "default model is)"},
                         {"out", "FILE", "output file; .png or .svg chooses the format"},
                         {"size", "WxH", "image size in pixels (default 1024x1024; per tile with --grid: 512x512)"},
                         {"view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres"},
                         {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
                         {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
                         {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
-                        {"compare", "modes|ranker", "one sample twice, side by side: candidate set vs selected modes, or PRIME vs the ranker"},
+                        {"compare", "modes|ranker|params",
+                         "one sample twice, side by side: candidate set vs selected modes, PRIME vs the ranker, or "
+                         "two parameter sets (--against), each caption stating where they differ"},
+                        {"against", "NAME=VALUE,...", "with --compare params: the second set, the first changed by these"},
                         {"failures", "", "with --grid: the worst samples of the dataset (minFDE6 above the miss threshold), worst first"},
                         {"limit", "N", "with --failures: scan at most N samples"},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},
                         {"no-legend", "", "leave out the legend"},
+                        {"no-probs", "", "leave out the selected modes' probabilities at their end points"},
                         {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},
                         {"threads", "N", "torch threads for the evaluator (default 1)"}}),
            render}};
