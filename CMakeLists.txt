@@ -36,6 +36,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(engine)
 add_subdirectory(renderer)
+add_subdirectory(pipeline)
 add_subdirectory(web)
 add_subdirectory(cli)
 

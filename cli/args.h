@@ -1,6 +1,8 @@
 #pragma once
 // Declared command-line options: each subcommand lists its options once, and the same list
 // drives parsing, error messages and --help.
+#include "pipeline/input_error.h"
+
 #include <functional>
 #include <map>
 #include <optional>
@@ -11,9 +13,11 @@
 
 namespace prime::cli {
 
-class UsageError : public std::runtime_error {
+// A command line that cannot run as given. The pipeline's InputError (a field of the
+// request at fault) is one too: main exits 2 for both.
+class UsageError : public pipeline::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  explicit UsageError(const std::string& what) : pipeline::InputError("", what) {}
 };
 
 struct OptionSpec {

@@ -1,14 +1,14 @@
 // prime eval: the paper's Table 1 columns for PRIME and the baselines, side by side, on the
 // same samples, with per-sample results in JSON lines for browsing failures; shards of a
 // dataset-scale run and their merge.
-#include "baselines/nearest_neighbour.h"
-#include "baselines/regressor.h"
 #include "commands.h"
 #include "evaluation.h"
 #include "io/av2_submission.h"
 #include "model_args.h"
 #include "param_args.h"
-#include "shard_files.h"
+#include "pipeline/scoring.h"
+#include "pipeline/shard_files.h"
+#include "scene_args.h"
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +24,7 @@ namespace prime::cli {
 namespace {
 
 using nlohmann::json;
+using namespace pipeline;
 
 constexpr const char* kShardKind = "eval";
 
@@ -44,15 +45,25 @@ json report_json(const json& run, const json& summary, const std::string& shard)
   return out;
 }
 
+// The report's account of the dataset walk: scenes selected, without samples under this
+// setting, failed to load (named), and the samples left out because they failed.
+void add_walk(json& report, const json& scenes) { report["scenes"] = scenes; }
+
 int print_report(const ParsedArgs& args, const json& report, const std::vector<std::string>& methods) {
   if (args.has("json")) {
     std::cout << report.dump(2) << "\n";
     return 0;
   }
-  std::printf("data %s, %zu samples (shard %s), model %s\nall samples: oracle MR %.3f, %zu PRIME fallbacks to CV\n",
+  std::printf("data %s, %zu samples (shard %s), model %s\nall samples: oracle MR %.3f, %zu PRIME fallbacks to CV, %zu "
+              "without ground truth, %zu failed\n",
               report["data"].get<std::string>().c_str(), report["samples"].get<std::size_t>(),
               report["shard"].get<std::string>().c_str(), report["model"].get<std::string>().c_str(),
-              report["oracle_MR"].get<double>(), report["prime_fallbacks_to_cv"].get<std::size_t>());
+              report["oracle_MR"].get<double>(), report["prime_fallbacks_to_cv"].get<std::size_t>(),
+              report["samples_without_full_truth"].get<std::size_t>(), report["samples_failed"].size());
+  if (report.contains("scenes") && report["scenes"].contains("selected"))
+    std::printf("scenes: %zu selected, %zu without a sample in this setting (skipped), %zu failed to load\n",
+                report["scenes"]["selected"].get<std::size_t>(), report["scenes"]["without_samples"].get<std::size_t>(),
+                report["scenes"]["failed"].size());
   if (report.contains("regressor_model")) std::printf("regressor model %s\n", report["regressor_model"].get<std::string>().c_str());
   print_method_tables(report, methods);
   return 0;
@@ -65,8 +76,9 @@ int merge(const ParsedArgs& args) {
   for (const auto& r : merged.records)
     if (per_sample) per_sample << r.dump() << "\n";
   std::cerr << "eval: merged " << merged.records.size() << " records of " << merged.shards << " shards\n";
-  const json report = report_json(merged.run, summarize_records(merged.records, methods),
-                                  "merged " + std::to_string(merged.shards) + " shards");
+  json report = report_json(merged.run, summarize_records(merged.records, methods),
+                            "merged " + std::to_string(merged.shards) + " shards");
+  add_walk(report, merged.walk.value("scenes", json::object()));
   return print_report(args, report, methods);
 }
 
@@ -75,33 +87,28 @@ int eval(const ParsedArgs& args) {
   start_torch_program(args);
   const ParamSet params = params_from_args(args);
   const std::string root = args.require("data");
-  std::vector<std::string> methods = method_list(args.get("baselines"));
+  std::vector<std::string> methods = method_list(args.get("baselines").value_or("cv,ranker"));
   const std::string model_path = resolve_model_path(args.get("model"));
   const Evaluator model = load_model_for(model_path, params);
-  std::optional<Regressor> regressor;
-  std::optional<std::string> regressor_path;
-  if (std::find(methods.begin(), methods.end(), "regressor") != methods.end()) {
-    regressor_path = resolve_model_path(args.get("regressor"), "regressor.pt");
-    regressor.emplace(Regressor::load(*regressor_path));
-  }
-  SampleFilter filter = SampleFilter::from(args);
-  apply_held_out(args, filter, model, model_path);
-  const EvalSettings settings = EvalSettings::from(params);
+  const io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  apply_held_out(args, filter, model.notes_json(), model_path);
+  const RunSettings settings = RunSettings::from(params);
   std::ofstream per_sample = open_output(args.get("per-sample"));
   std::ofstream exported = open_output(args.get("export"));
   std::vector<io::SubmissionForecast> submission;  // written at the end, when --submission
   std::set<std::string> submitted;                 // scene/target pairs in it
+  const BaselineModels baselines = load_baselines(args, methods, index, filter, params, settings);
   std::map<std::string, Forecast> imported;
-  std::optional<NearestNeighbourLibrary> nn;
-  if (std::find(methods.begin(), methods.end(), "nn") != methods.end())
-    nn.emplace(build_nn_library(root, filter, params, settings));
-  MethodModels models{&model, regressor ? &*regressor : nullptr, nn ? &*nn : nullptr, nullptr,
-                      args.get("import-name").value_or("imported")};
+  const std::string imported_name = args.get("import-name").value_or("imported");
   if (auto path = args.get("import")) {
     imported = read_predictions(*path);
-    models.imported = &imported;
-    methods.push_back(models.imported_name);
+    methods.push_back(imported_name);
   }
+  const MethodModels models{&model, nullptr, baselines.regressor ? &*baselines.regressor : nullptr,
+                            baselines.nn ? &*baselines.nn : nullptr, args.has("import") ? &imported : nullptr};
+  const MethodSet method_set(methods, models, imported_name);
+  const std::optional<std::string>& regressor_path = baselines.regressor_path;
 
   json tunables = json::object();
   for (const auto& spec : params.specs()) tunables[spec.name] = params.get(spec.name);
@@ -118,13 +125,13 @@ int eval(const ParsedArgs& args) {
   if (auto dir = args.get("out")) shard_out.emplace(*dir, kShardKind, filter.shard, run);
 
   std::vector<json> records;
-  for_each_sample(
-      root, filter, settings.samples,
+  const DatasetWalk walk = for_each_sample(
+      index, filter, settings.samples,
       [&](const Scene& scene, const PredictionSample& sample, std::size_t index) {
         std::map<std::string, Forecast> forecasts;
         const bool keep = exported || args.has("submission");
-        json record = evaluate_sample(scene, sample, index, methods, models, settings, keep ? &forecasts : nullptr);
-        if (keep && record["scored"].get<bool>()) {
+        json record = evaluate_sample(scene, sample, index, method_set, settings, keep ? &forecasts : nullptr);
+        if (keep && !record.contains("failed")) {
           const Forecast& f = forecasts.at("prime");
           if (exported) exported << prediction_line(scene.id, sample.target_id, sample.t0, f).dump() << "\n";
           if (args.has("submission")) {
@@ -139,19 +146,21 @@ int eval(const ParsedArgs& args) {
         records.push_back(std::move(record));
       },
       "eval");
-  if (shard_out) std::cerr << "eval: wrote " << shard_out->finish() << "\n";
+  if (shard_out) std::cerr << "eval: wrote " << shard_out->finish(walk.to_json()) << "\n";
   if (const auto path = args.get("submission")) {
     io::write_av2_submission_file(*path, submission);
     std::cerr << "eval: wrote " << submission.size() << " forecasts in the AV2 submission columns to " << *path << "\n";
   }
-  return print_report(args, report_json(run, summarize_records(records, methods), filter.shard.text()), methods);
+  json report = report_json(run, summarize_records(records, methods), filter.shard.text());
+  add_walk(report, walk.scenes_json());
+  return print_report(args, report, methods);
 }
 
 }  // namespace
 
 std::vector<CommandSpec> eval_commands() {
   return {{"eval", "metrics of PRIME and baselines side by side (Table 1 columns), per-sample results as JSON lines",
-           with_params({{"data", "DIR", "dataset folder"},
+           with_params(with_selection({{"data", "DIR", "dataset folder"},
                         {"model", "PATH", "model file (default samples/model/prime.pt)"},
                         {"baselines", "LIST", "comma-separated: cv, ranker, regressor, nn (default cv,ranker; nn needs --held-out or --scenes)"},
                         {"regressor", "PATH", "the learned regressor's model file (default samples/model/regressor.pt)"},
@@ -160,14 +169,11 @@ std::vector<CommandSpec> eval_commands() {
                         {"submission", "FILE", "write PRIME's predictions as an Argoverse 2 challenge submission (parquet)"},
                         {"import", "FILE", "score another model's predictions (exchange form, or an AV2 submission .parquet)"},
                         {"import-name", "NAME", "method name for --import (default imported)"},
-                        {"shard", "I/N", "evaluate every N-th sample starting at I (deterministic)"},
                         {"out", "DIR", "write this shard's records to DIR/eval-shard-I-of-N.jsonl for --merge"},
                         {"merge", "DIR", "combine the shard files in DIR into the tables of a single run (no --data)"},
-                        {"limit", "N", "only the first N samples of the dataset (before sharding)"},
-                        {"scenes", "LIST", "only these scene ids"},
                         {"held-out", "", "only the scenes the model's training held out for validation (from its notes)"},
                         {"threads", "N", "torch threads (default 1: shared machines slow down badly with more)"},
-                        {"json", "", "print one JSON document"}}),
+                        {"json", "", "print one JSON document"}})),
            eval}};
 }
 

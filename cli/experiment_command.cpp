@@ -1,12 +1,12 @@
 // prime experiment tracking | ablation: the paper's robustness and ablation experiments
 // as commands. Each prints a table, writes DIR/<name>.json and an SVG plot DIR/<name>.svg,
 // and with --json prints the JSON document instead of the table.
-#include "baselines/nearest_neighbour.h"
-#include "baselines/regressor.h"
 #include "commands.h"
 #include "evaluation.h"
 #include "model_args.h"
 #include "param_args.h"
+#include "pipeline/scoring.h"
+#include "scene_args.h"
 #include "renderer/chart.h"
 #include "renderer/svg.h"
 #include "scene/imperfect_tracking.h"
@@ -26,6 +26,7 @@ namespace prime::cli {
 namespace {
 
 using nlohmann::json;
+using namespace pipeline;
 namespace fs = std::filesystem;
 
 std::vector<double> parse_rates(const std::string& text) {
@@ -91,30 +92,24 @@ int tracking(const ParsedArgs& args) {
   }
   const std::string model_path = resolve_model_path(args.get("model"));
   const Evaluator model = load_model_for(model_path, params);
-  std::optional<Regressor> regressor;
-  std::optional<std::string> regressor_path;
-  if (std::find(methods.begin(), methods.end(), "regressor") != methods.end()) {
-    regressor_path = resolve_model_path(args.get("regressor"), "regressor.pt");
-    regressor.emplace(Regressor::load(*regressor_path));
-  }
-  SampleFilter filter = SampleFilter::from(args);
-  apply_held_out(args, filter, model, model_path);
+  const io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  apply_held_out(args, filter, model.notes_json(), model_path);
   const fs::path dir = output_dir(args);
-  const EvalSettings settings = EvalSettings::from(params);
-  // NN+map's library holds clean tracks, as a model's training data would.
-  std::optional<NearestNeighbourLibrary> nn;
-  if (std::find(methods.begin(), methods.end(), "nn") != methods.end())
-    nn.emplace(build_nn_library(root, filter, params, settings));
-  const MethodModels models{&model, regressor ? &*regressor : nullptr, nn ? &*nn : nullptr, nullptr, "imported"};
+  const RunSettings settings = RunSettings::from(params);
+  const BaselineModels baselines = load_baselines(args, methods, index, filter, params, settings);
+  const MethodSet method_set(methods, {&model, nullptr, baselines.regressor ? &*baselines.regressor : nullptr,
+                                       baselines.nn ? &*baselines.nn : nullptr, nullptr});
+  const std::optional<std::string>& regressor_path = baselines.regressor_path;
 
   // Every rate on the same samples, each sample's drops seeded by (seed, sample, rate).
   std::vector<std::vector<json>> records(rates.size());
   for_each_sample(
-      root, filter, settings.samples,
-      [&](const Scene& scene, const PredictionSample& sample, std::size_t index) {
+      index, filter, settings.samples,
+      [&](const Scene& scene, const PredictionSample& sample, std::size_t i) {
         for (std::size_t r = 0; r < rates.size(); ++r)
           records[r].push_back(
-              evaluate_sample(drop_history_points(scene, sample, rates[r], seed), sample, index, methods, models, settings));
+              evaluate_sample(drop_history_points(scene, sample, rates[r], seed), sample, i, method_set, settings));
       },
       "experiment tracking");
 
@@ -216,17 +211,20 @@ int ablation(const ParsedArgs& args) {
   if (paths.empty()) throw UsageError("--models expects a comma-separated list of model files");
   std::vector<Evaluator> models;
   for (const auto& p : paths) models.push_back(Evaluator::load(p));
-  SampleFilter filter = SampleFilter::from(args);
-  apply_held_out(args, filter, models.front(), paths.front());
+  const io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  apply_held_out(args, filter, models.front().notes_json(), paths.front());
   const fs::path dir = output_dir(args);
-  const EvalSettings settings = EvalSettings::from(params);
+  const RunSettings settings = RunSettings::from(params);
   const std::vector<std::string> methods{"prime"};
+  std::vector<MethodSet> variants;
+  for (const auto& m : models) variants.emplace_back(methods, MethodModels{&m});
   std::vector<std::vector<json>> records(models.size());
   for_each_sample(
-      root, filter, settings.samples,
-      [&](const Scene& scene, const PredictionSample& sample, std::size_t index) {
+      index, filter, settings.samples,
+      [&](const Scene& scene, const PredictionSample& sample, std::size_t position) {
         for (std::size_t i = 0; i < models.size(); ++i)
-          records[i].push_back(evaluate_sample(scene, sample, index, methods, MethodModels{&models[i]}, settings));
+          records[i].push_back(evaluate_sample(scene, sample, position, variants[i], settings));
       },
       "experiment ablation");
   json out{{"data", root}, {"scenes", filter.scenes}, {"variants", json::array()}};
@@ -288,13 +286,11 @@ std::vector<OptionSpec> common_options(std::vector<OptionSpec> own) {
   for (OptionSpec o : std::vector<OptionSpec>{
            {"data", "DIR", "dataset folder"},
            {"out", "DIR", "folder for the JSON report and the SVG plot"},
-           {"scenes", "LIST", "only these scene ids"},
            {"held-out", "", "only the scenes the (first) model's training held out for validation"},
-           {"limit", "N", "only the first N samples of the dataset"},
            {"threads", "N", "torch threads (default 1)"},
            {"json", "", "print the JSON report instead of the table"}})
     own.push_back(std::move(o));
-  return with_params(std::move(own));
+  return with_params(with_selection(std::move(own)));
 }
 
 }  // namespace

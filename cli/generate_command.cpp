@@ -1,13 +1,12 @@
 // prime generate: run PRIME's model-based generator on one sample, or over a whole dataset
 // with --stats to measure how well the candidate sets cover the ground truth.
 #include "commands.h"
-#include "evaluation.h"
 #include "generator/candidates.h"
 #include "generator/coverage.h"
 #include "io/candidate_json.h"
 #include "param_args.h"
+#include "pipeline/shard_files.h"
 #include "scene_args.h"
-#include "shard_files.h"
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +21,7 @@ namespace prime::cli {
 namespace {
 
 using nlohmann::json;
+using namespace pipeline;
 
 io::StateDetail state_detail(const ParsedArgs& args) {
   const std::string v = args.get("states").value_or("feasible");
@@ -158,13 +158,19 @@ int generate_stats(const ParsedArgs& args, const ParamSet& params) {
     json report{{"data", merged.run.at("data")}, {"setting", merged.run.at("setting")},
                 {"shard", "merged " + std::to_string(merged.shards) + " shards"}};
     report.update(coverage_report(merged.records));
+    report["scenes"] = merged.walk.value("scenes", json::object());
+    report["samples_failed"] = merged.walk.value("samples_failed", json::array());
     return print_coverage(args, report);
   }
   const std::string root = args.require("data");
   const SampleSettings sample_settings = SampleSettings::from(params);
   const GeneratorSettings settings = GeneratorSettings::from(params);
-  SampleFilter filter = SampleFilter::from(args);
-  if (const auto only = args.get("scene")) filter.scenes = {*only};
+  const io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  if (const auto only = args.get("scene")) {
+    if (args.has("scenes") || args.has("split")) throw UsageError("--scene (one scene) excludes --scenes and --split");
+    filter.scenes = {*only};
+  }
   json tunables = json::object();
   for (const auto& spec : params.specs()) tunables[spec.name] = params.get(spec.name);
   const json run{{"data", root},
@@ -175,16 +181,18 @@ int generate_stats(const ParsedArgs& args, const ParamSet& params) {
   std::optional<ShardWriter> shard_out;
   if (const auto dir = args.get("out")) shard_out.emplace(*dir, kShardKind, filter.shard, run);
   std::vector<json> records;
-  for_each_sample(
-      root, filter, sample_settings,
+  const DatasetWalk walk = for_each_sample(
+      index, filter, sample_settings,
       [&](const Scene& scene, const PredictionSample& sample, std::size_t index) {
         records.push_back(coverage_record(scene, sample, index, settings));
         if (shard_out) shard_out->write(records.back());
       },
       "generate");
-  if (shard_out) std::cerr << "generate: wrote " << shard_out->finish() << "\n";
+  if (shard_out) std::cerr << "generate: wrote " << shard_out->finish(walk.to_json()) << "\n";
   json report{{"data", root}, {"setting", run["setting"]}, {"shard", filter.shard.text()}};
   report.update(coverage_report(records));
+  report["scenes"] = walk.scenes_json();
+  report["samples_failed"] = walk.samples_failed_json();
   return print_coverage(args, report);
 }
 
@@ -198,17 +206,15 @@ int generate(const ParsedArgs& args) {
 std::vector<CommandSpec> generate_commands() {
   return {{"generate",
            "run the model-based generator: candidate set of one sample as JSON, or coverage --stats over a dataset",
-           with_params({{"data", "DIR", "dataset folder"},
+           with_params(with_selection({{"data", "DIR", "dataset folder"},
                         {"scene", "ID", "scene id (required without --stats; with --stats, only this scene)"},
                         {"target", "ID", "target track (default: the scene's first sample)"},
                         {"t0", "STEP", "current step index (default: the sample's)"},
                         {"states", "none|feasible|all", "which candidates carry per-step states (default feasible)"},
                         {"stats", "", "report coverage over every sample of the dataset"},
-                        {"limit", "N", "with --stats: only the first N samples of the dataset (before sharding)"},
-                        {"shard", "I/N", "with --stats: every N-th sample starting at I (deterministic)"},
                         {"out", "DIR", "with --stats: write this shard's records to DIR/generate-stats-shard-I-of-N.jsonl"},
                         {"merge", "DIR", "with --stats: combine the shard files in DIR into one report (no --data)"},
-                        {"json", "", "with --stats: print one JSON object"}}),
+                        {"json", "", "with --stats: print one JSON object"}})),
            generate}};
 }
 

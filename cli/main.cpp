@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   try {
     const auto parsed = prime::cli::parse_args(*chosen, rest);
     return chosen->run(parsed);
-  } catch (const prime::cli::UsageError& e) {
+  } catch (const prime::pipeline::InputError& e) {  // UsageError included
     std::cerr << "prime " << chosen->name << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -9,7 +9,8 @@ namespace prime::cli {
 std::vector<OptionSpec> param_options();
 // `options` followed by the shared --setting and --param options.
 std::vector<OptionSpec> with_params(std::vector<OptionSpec> options);
-// Starts from the defaults, applies --setting (av1|av2) then each --param in order.
+// Starts from the defaults, applies --setting (pipeline::apply_setting) then each --param
+// in order.
 ParamSet params_from_args(const ParsedArgs& args);
 
 }  // namespace prime::cli

@@ -86,7 +86,8 @@ std::vector<CommandSpec> predict_commands() {
                         {"t0", "STEP", "current step index (default: the sample's)"},
                         {"model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"},
                         {"k", "N", "trajectories returned (predict.k, default 6)"},
-                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"}}),
+                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
+                        {"json", "", "print one JSON document (what predict always prints; accepted like every report command's)"}}),
            predict}};
 }
 

@@ -9,6 +9,7 @@
 #include "generator/coverage.h"
 #include "metrics/forecast_metrics.h"
 #include "param_args.h"
+#include "pipeline/failure_scan.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
 #include "renderer/svg.h"
@@ -201,50 +202,33 @@ std::vector<Tile> comparison_tiles(const Scene& scene, const PredictionSample& s
           {figures::build_figure(scene, sample, &set, right_k, right), scene.id}};
 }
 
-// The paper's failure-case figure: every sample of the dataset is predicted, those whose
-// minFDE6 exceeds the miss threshold are sorted worst first, and the first `count` become
-// tiles captioned with scene id and minFDE6.
-std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const ParamSet& params, const figures::FigureOptions& base,
-                                const Evaluator& model, std::size_t count, std::size_t limit) {
-  struct Failure {
-    double fde;
-    std::size_t scene;
-    PredictionSample sample;
+// The paper's failure-case figure: the pipeline's failure scan over the selected samples
+// (default metric minFDE6), those above the threshold (the miss threshold for distances,
+// 0 for MR and fallback) worst first, and the first `count` become tiles captioned with
+// scene id and value.
+std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const pipeline::SampleFilter& filter, const ParamSet& params,
+                                const figures::FigureOptions& base, const Evaluator& model, std::size_t count,
+                                const std::string& metric_name) {
+  const pipeline::RunSettings settings = pipeline::RunSettings::from(params);
+  const pipeline::FailureMetric& metric = pipeline::find_failure_metric(metric_name);
+  const pipeline::MethodSet prime({"prime"}, pipeline::MethodModels{&model});
+  std::size_t scanned = 0, above = 0;
+  const double threshold =
+      metric.kind == pipeline::FailureMetric::Ade || metric.kind == pipeline::FailureMetric::Fde ? settings.metrics.miss_threshold_m : 0.0;
+  pipeline::FailureScanHooks hooks;
+  hooks.on_sample = [&](const pipeline::FailureRow* row) {
+    above += row && row->value > threshold;
+    if (++scanned % 100 == 0) std::cerr << "render: " << scanned << " samples scanned, " << above << " failures so far\n";
   };
-  const SampleSettings sample_settings = SampleSettings::from(params);
-  const GeneratorSettings generator = GeneratorSettings::from(params);
-  const PredictSettings predict = PredictSettings::from(params);
-  const MetricSettings metrics = MetricSettings::from(params);
-  std::vector<Scene> scenes;
-  std::vector<Failure> failures;
-  std::size_t seen = 0;
-  for (const auto& entry : index.scenes) {
-    if (seen >= limit) break;
-    scenes.push_back(io::load_scene(entry));
-    const Scene& scene = scenes.back();
-    for (const auto& sample : select_samples(scene, sample_settings).samples) {
-      if (seen++ >= limit) break;
-      const CandidateSet set = generate_candidates(scene, sample, generator);
-      if (set.feasible.empty()) continue;
-      const auto gt = ground_truth(scene, sample);
-      if (!gt) continue;
-      Forecast forecast;
-      for (const auto& t : model.predict(scene, sample, set, predict).trajectories) {
-        forecast.trajectories.push_back(positions_at_steps(t.candidate, sample.future_steps, scene.dt));
-        forecast.probabilities.push_back(t.probability);
-      }
-      const SampleMetrics m = forecast_metrics(forecast, *gt, predict.k, metrics);
-      if (m.miss) failures.push_back({m.min_fde, scenes.size() - 1, sample});
-    }
-    std::cerr << "render: " << seen << " samples scanned, " << failures.size() << " failures so far\n";
-  }
-  std::stable_sort(failures.begin(), failures.end(), [](const Failure& a, const Failure& b) { return a.fde > b.fde; });
-  if (failures.size() > count) failures.resize(count);
+  const pipeline::FailureScan scan = pipeline::scan_failures(index, filter, settings, metric, &prime.at("prime"), hooks);
   std::vector<Tile> tiles;
-  for (const Failure& f : failures) {
+  for (const pipeline::FailureRow& row : scan.rows) {
+    if (tiles.size() >= count || !(row.value > threshold)) break;
+    const Scene scene = io::load_scene(find_scene(index, row.scene));
+    const PredictionSample sample = pipeline::resolve_sample(scene, settings.samples, row.target, row.t0);
     char caption[64];
-    std::snprintf(caption, sizeof caption, "  minFDE6 %.2f m", f.fde);
-    tiles.push_back(tile_for(scenes[f.scene], f.sample, params, base, scenes[f.scene].id + caption, &model));
+    std::snprintf(caption, sizeof caption, "  %s %.2f", metric.name.c_str(), row.value);
+    tiles.push_back(tile_for(scene, sample, params, base, scene.id + caption, &model));
   }
   return tiles;
 }
@@ -271,15 +255,16 @@ int render(const ParsedArgs& args) {
     if (args.has("scene") || args.has("target") || args.has("t0"))
       throw UsageError("--grid draws each scene's default sample: give --scenes a,b,c instead of --scene/--target/--t0");
     std::tie(columns, rows) = parse_extent(args.require("grid"), "--grid", 16);
-    if (args.has("failures") == args.has("scenes")) throw UsageError("--grid needs either --scenes a,b,c or --failures");
-    if (!args.has("failures")) scene_ids = split(args.require("scenes"), ',');
+    if (!args.has("failures") && !args.has("scenes") && !args.has("split"))
+      throw UsageError("--grid needs either --scenes a,b,c or --failures");
+    if (!args.has("failures")) scene_ids = filter_from_args(args).scenes;
     if (!args.has("failures") && scene_ids.empty()) throw UsageError("--scenes names no scene");
     if (scene_ids.size() > static_cast<std::size_t>(columns * rows))
       throw UsageError("--scenes names " + std::to_string(scene_ids.size()) + " scenes for a " + args.require("grid") +
                        " grid of " + std::to_string(columns * rows) + " tiles");
   } else {
-    if (args.has("scenes") || args.has("failures"))
-      throw UsageError("--scenes and --failures go with --grid; for one figure give --scene");
+    for (const char* o : {"scenes", "failures", "split", "limit", "shard", "metric"})
+      if (args.has(o)) throw UsageError(std::string("--") + o + " goes with --grid; for one figure give --scene");
     scene_ids = {args.require("scene")};
   }
   const auto size = parse_extent(args.get("size").value_or(grid ? "512x512" : "1024x1024"), "--size",
@@ -306,9 +291,9 @@ int render(const ParsedArgs& args) {
   std::size_t primitives = 0;
   std::vector<Tile> tiles;
   if (args.has("failures")) {
-    const std::size_t limit = args.get("limit") ? std::stoul(*args.get("limit")) : SIZE_MAX;
-    tiles = failure_tiles(index, params, options, *model, static_cast<std::size_t>(columns * rows), limit);
-    if (tiles.empty()) throw std::runtime_error("no sample misses (minFDE6 above the miss threshold): nothing to draw");
+    const std::string metric = args.get("metric").value_or("minFDE6");
+    tiles = failure_tiles(index, filter_from_args(args), params, options, *model, static_cast<std::size_t>(columns * rows), metric);
+    if (tiles.empty()) throw std::runtime_error("no sample above the threshold of " + metric + ": nothing to draw");
   }
   if (args.has("compare")) {
     const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
@@ -349,7 +334,7 @@ int render(const ParsedArgs& args) {
 std::vector<CommandSpec> render_commands() {
   return {{"render",
            "draw one sample (or a grid of scenes) as a paper-style figure: PNG or SVG",
-           with_params({{"data", "DIR", "dataset folder"},
+           with_params(with_selection({{"data", "DIR", "dataset folder"},
                         {"scene", "ID", "scene to draw"},
                         {"target", "ID", "target track (default: the scene's first sample)"},
                         {"t0", "STEP", "current step index (default: the sample's)"},
@@ -361,14 +346,13 @@ std::vector<CommandSpec> render_commands() {
                         {"view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres"},
                         {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
                         {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
-                        {"scenes", "A,B,...", "with --grid: the scenes, each at its default sample"},
                         {"compare", "modes|ranker", "one sample twice, side by side: candidate set vs selected modes, or PRIME vs the ranker"},
-                        {"failures", "", "with --grid: the worst samples of the dataset (minFDE6 above the miss threshold), worst first"},
-                        {"limit", "N", "with --failures: scan at most N samples"},
+                        {"failures", "", "with --grid: the worst selected samples (minFDE6 above the miss threshold), worst first; without it --scenes/--split name the tiles"},
+                        {"metric", "NAME", "with --failures: minFDE6 (default), minADE6, MR6, minFDE1, oracleFDE, fallback..."},
                         {"png-level", "0-9", "PNG compression level (default 1: fast)"},
                         {"no-legend", "", "leave out the legend"},
                         {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},
-                        {"threads", "N", "torch threads for the evaluator (default 1)"}}),
+                        {"threads", "N", "torch threads for the evaluator (default 1)"}})),
            render}};
 }
 

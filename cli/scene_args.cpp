@@ -1,49 +1,83 @@
 #include "scene_args.h"
 
+#include <algorithm>
 #include <charconv>
-#include <cmath>
-#include <iostream>
 
 namespace prime::cli {
 
-io::DatasetIndex index_or_fail(const std::string& root) {
-  io::DatasetIndex index = io::index_dataset(root);
-  for (const auto& e : index.errors) std::cerr << "warning: " << e << "\n";
-  if (index.scenes.empty()) throw std::runtime_error("no scenes found under " + root);
-  return index;
+std::vector<OptionSpec> selection_options() {
+  return {{"scenes", "LIST", "only these scene ids (comma-separated)"},
+          {"split", "train|val", "only the scenes of that part of the split file"},
+          {"split-file", "FILE", std::string("the scene-level split for --split (default ") + pipeline::kDefaultSplitFile + ")"},
+          {"limit", "N", "only the first N samples of the dataset (before sharding)"},
+          {"shard", "I/N", "every N-th sample starting at I (deterministic)"}};
 }
 
-const io::SceneEntry& find_scene(const io::DatasetIndex& index, const std::string& id) {
-  for (const auto& entry : index.scenes)
-    if (entry.id == id) return entry;
-  std::string known;
-  for (std::size_t i = 0; i < index.scenes.size() && i < 5; ++i) known += (i ? ", " : "") + index.scenes[i].id;
-  throw UsageError("no scene '" + id + "' under " + index.root + " (e.g. " + known + "; see `prime data ls`)");
+std::vector<OptionSpec> with_selection(std::vector<OptionSpec> options) {
+  for (auto& o : selection_options()) options.push_back(o);
+  return options;
 }
 
-PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings,
-                               const std::optional<std::string>& target, const std::optional<std::string>& t0) {
-  const SampleSelection selection = select_samples(scene, settings);
-  if (t0) {
-    std::size_t step = 0;
-    const auto [ptr, ec] = std::from_chars(t0->data(), t0->data() + t0->size(), step);
-    if (ec != std::errc() || ptr != t0->data() + t0->size()) throw UsageError("--t0 expects a step index, got '" + *t0 + "'");
-    const std::string id = target ? *target : (selection.samples.empty() ? std::string() : selection.samples[0].target_id);
-    if (id.empty()) throw UsageError("--t0 needs --target: the scene has no default sample");
-    const Track* track = scene.find_track(id);
-    if (!track) throw UsageError("no track '" + id + "' in scene " + scene.id);
-    const auto history = static_cast<std::size_t>(std::llround(settings.history_s / scene.dt));
-    const auto future = static_cast<std::size_t>(std::llround(settings.future_s / scene.dt));
-    if (step + 1 < history || step + future >= scene.num_steps)
-      throw UsageError("--t0 " + *t0 + " leaves no room for " + std::to_string(history) + " observed and " +
-                       std::to_string(future) + " future steps in a scene of " + std::to_string(scene.num_steps));
-    return {scene.id, id, step, history, future, SampleOrigin::Window};
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  for (std::string rest = text; !rest.empty();) {
+    const auto comma = rest.find(',');
+    if (comma != 0) out.push_back(rest.substr(0, comma));
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
   }
-  for (const auto& s : selection.samples)
-    if (!target || s.target_id == *target) return s;
-  if (target)
-    throw UsageError("track '" + *target + "' gives no sample with these settings (give --t0, or see `prime data show`)");
-  throw UsageError("scene " + scene.id + " has no sample with these settings (see `prime data show`)");
+  return out;
+}
+
+pipeline::SampleFilter filter_from_args(const ParsedArgs& args) {
+  pipeline::SampleFilter f;
+  f.scenes = split_list(args.get("scenes").value_or(""));
+  if (const auto part = args.get("split")) {
+    const auto ids = pipeline::read_split(args.get("split-file").value_or(pipeline::kDefaultSplitFile), *part);
+    if (f.scenes.empty()) {
+      f.scenes = ids;
+    } else {
+      std::erase_if(f.scenes, [&](const std::string& s) { return std::find(ids.begin(), ids.end(), s) == ids.end(); });
+      if (f.scenes.empty()) throw UsageError("--scenes names no scene of --split " + *part);
+    }
+  } else if (args.has("split-file")) {
+    throw UsageError("--split-file goes with --split train|val");
+  }
+  if (const auto l = args.get("limit")) {
+    try {
+      std::size_t used = 0;
+      f.limit = std::stoul(*l, &used);
+      if (used != l->size()) throw std::invalid_argument("trailing text");
+    } catch (const std::exception&) {
+      throw UsageError("--limit expects a sample count, got '" + *l + "'");
+    }
+  }
+  f.shard = pipeline::parse_shard(args.get("shard"));
+  return f;
+}
+
+void apply_held_out(const ParsedArgs& args, pipeline::SampleFilter& filter, const std::string& notes_json,
+                    const std::string& model_path) {
+  if (!args.has("held-out")) return;
+  if (args.has("scenes") || args.has("split")) throw UsageError("--held-out excludes --scenes and --split");
+  filter.scenes = pipeline::held_out_scenes(notes_json, model_path);
+}
+
+std::optional<std::size_t> parse_t0(const std::optional<std::string>& t0) {
+  if (!t0) return std::nullopt;
+  std::size_t step = 0;
+  const auto [ptr, ec] = std::from_chars(t0->data(), t0->data() + t0->size(), step);
+  if (ec != std::errc() || ptr != t0->data() + t0->size() || t0->empty())
+    throw UsageError("--t0 expects a step index, got '" + *t0 + "'");
+  return step;
+}
+
+PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
+                               const std::optional<std::string>& t0) {
+  try {
+    return pipeline::resolve_sample(scene, settings, target, parse_t0(t0));
+  } catch (const pipeline::InputError& e) {
+    throw UsageError("--" + e.field() + ": " + e.what());
+  }
 }
 
 }  // namespace prime::cli

@@ -1,23 +1,38 @@
 #pragma once
-// Finding the scene and the sample a command was asked about.
+// The options that pick samples, declared once for every command that runs over a dataset
+// (--scenes, --limit, --shard, --split, --split-file), and the one-sample options
+// (--target, --t0) read into the pipeline's terms.
 #include "args.h"
-#include "io/dataset.h"
-#include "scene/samples.h"
+#include "pipeline/sample_selection.h"
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace prime::cli {
 
-// Warnings about incomplete scene folders go to stderr; no scene at all is an error.
-io::DatasetIndex index_or_fail(const std::string& root);
-// UsageError naming a few known ids when `id` is not in the index.
-const io::SceneEntry& find_scene(const io::DatasetIndex& index, const std::string& id);
+using pipeline::find_scene;     // UsageError-like InputError naming known ids
+using pipeline::index_or_fail;  // warnings on stderr; no scene at all is an error
 
-// The sample for --target / --t0 (both optional): by default the scene's first selected
-// sample; with --target only, that target's first selected sample; with --t0 too, exactly
-// that window. Throws UsageError explaining what is missing.
+// --scenes, --limit, --shard, --split, --split-file.
+std::vector<OptionSpec> selection_options();
+// `options` followed by selection_options().
+std::vector<OptionSpec> with_selection(std::vector<OptionSpec> options);
+// The filter those options give. --split names a part of the split file (train|val): its
+// scenes, intersected with --scenes when both are given.
+pipeline::SampleFilter filter_from_args(const ParsedArgs& args);
+// --held-out: the scenes the model's notes held out (not together with --scenes or --split).
+void apply_held_out(const ParsedArgs& args, pipeline::SampleFilter& filter, const std::string& notes_json,
+                    const std::string& model_path);
+
+// --t0 as a step index (UsageError otherwise).
+std::optional<std::size_t> parse_t0(const std::optional<std::string>& t0);
+
+// The sample for --target / --t0 (pipeline::resolve_sample; its errors name the option).
 PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings,
                                const std::optional<std::string>& target, const std::optional<std::string>& t0);
+
+// "a,b,,c" -> {a, b, c}: the comma-separated option values.
+std::vector<std::string> split_list(const std::string& text);
 
 }  // namespace prime::cli

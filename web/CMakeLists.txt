@@ -4,5 +4,5 @@
 add_library(prime_web STATIC server.cpp workbench.cpp work_queue.cpp static_files.cpp)
 target_include_directories(prime_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prime_web
-  PUBLIC prime_engine nlohmann_json::nlohmann_json
+  PUBLIC prime_engine prime_pipeline nlohmann_json::nlohmann_json
   PRIVATE prime_io prime_figures prime_evaluator PkgConfig::HTTPLIB)

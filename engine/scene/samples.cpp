@@ -39,8 +39,11 @@ SampleSettings SampleSettings::preset(const std::string& name) {
   } else if (name == "av2") {
     s.history_s = 5.0;
     s.future_s = 6.0;
+  } else if (name == "interaction") {
+    s.history_s = 1.0;
+    s.future_s = 3.0;
   } else {
-    throw ParamError("unknown setting '" + name + "' (expected av1 or av2)");
+    throw ParamError("unknown setting '" + name + "' (expected av1, av2 or interaction)");
   }
   return s;
 }

@@ -10,7 +10,7 @@
 // then one record object per sample with a global "index", then {"end": true, "records": n}.
 // The file is written as NAME.partial and renamed at the end: a killed job leaves no file
 // that looks complete.
-#include "args.h"
+#include "pipeline/input_error.h"
 
 #include <nlohmann/json.hpp>
 
@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace prime::cli {
+namespace prime::pipeline {
 
 struct ShardSpec {
   std::size_t index = 0, count = 1;
@@ -29,7 +29,7 @@ struct ShardSpec {
   std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
 };
 
-// "I/N" with 0 <= I < N; absent: the whole dataset (0/1). UsageError otherwise.
+// "I/N" with 0 <= I < N; absent: the whole dataset (0/1). InputError("shard") otherwise.
 ShardSpec parse_shard(const std::optional<std::string>& text);
 
 class ShardWriter {
@@ -37,8 +37,9 @@ class ShardWriter {
   // run: what must agree between shards to merge them (data, model, tunables...).
   ShardWriter(const std::string& dir, const std::string& kind, const ShardSpec& shard, const nlohmann::json& run);
   void write(const nlohmann::json& record);
-  // Writes the end line and renames the file into place; returns its path.
-  std::string finish();
+  // Writes the end line (with what every shard of the run saw alike: the dataset walk's
+  // scene counts) and renames the file into place; returns its path.
+  std::string finish(const nlohmann::json& walk = nlohmann::json::object());
 
  private:
   std::string path_, partial_;
@@ -51,6 +52,9 @@ struct MergedShards {
   std::size_t shards = 0;
   std::vector<nlohmann::json> records; // every shard's records, by "index"
   std::vector<std::string> files;
+  // The end lines' walk summaries: "scenes" (alike in every shard) from the first,
+  // "samples_failed" of every shard, by index.
+  nlohmann::json walk = nlohmann::json::object();
 };
 
 // Every DIR/<kind>-shard-*-of-N.jsonl. Throws std::runtime_error naming the file (and line)
@@ -59,4 +63,4 @@ struct MergedShards {
 // model or tunables), malformed lines, duplicated sample indices.
 MergedShards read_shards(const std::string& dir, const std::string& kind);
 
-}  // namespace prime::cli
+}  // namespace prime::pipeline

@@ -1,4 +1,4 @@
-#include "shard_files.h"
+#include "pipeline/shard_files.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace prime::cli {
+namespace prime::pipeline {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -18,7 +18,7 @@ ShardSpec parse_shard(const std::optional<std::string>& text) {
   std::istringstream in(*text);
   if (!(in >> s.index >> slash >> s.count) || slash != '/' || s.count == 0 || s.index >= s.count || !in.eof() ||
       text->find('-') != std::string::npos)
-    throw UsageError("--shard expects I/N with 0 <= I < N, got '" + *text + "'");
+    throw InputError("shard", "--shard expects I/N with 0 <= I < N, got '" + *text + "'");
   return s;
 }
 
@@ -48,8 +48,8 @@ void ShardWriter::write(const json& record) {
   ++records_;
 }
 
-std::string ShardWriter::finish() {
-  out_ << json{{"end", true}, {"records", records_}}.dump() << "\n";
+std::string ShardWriter::finish(const json& walk) {
+  out_ << json{{"end", true}, {"records", records_}, {"walk", walk}}.dump() << "\n";
   out_.close();
   if (!out_) throw std::runtime_error("cannot write " + partial_);
   fs::rename(partial_, path_);
@@ -118,6 +118,11 @@ MergedShards read_shards(const std::string& dir, const std::string& kind) {
           throw std::runtime_error(where + ": end line counts " + j["records"].dump() + " records, the file has " +
                                    std::to_string(records));
         ended = true;
+        if (j.contains("walk") && j["walk"].is_object()) {
+          const json& w = j["walk"];
+          if (merged.files.empty() && w.contains("scenes")) merged.walk["scenes"] = w["scenes"];
+          for (const auto& f : w.value("samples_failed", json::array())) merged.walk["samples_failed"].push_back(f);
+        }
         continue;
       }
       if (!j.is_object() || !j.contains("index") || !j["index"].is_number_unsigned())
@@ -134,10 +139,13 @@ MergedShards read_shards(const std::string& dir, const std::string& kind) {
       throw std::runtime_error(dir + ": shard " + std::to_string(i) + " of " + std::to_string(merged.shards) + " is missing");
   std::sort(merged.records.begin(), merged.records.end(),
             [](const json& a, const json& b) { return a["index"].get<std::size_t>() < b["index"].get<std::size_t>(); });
+  if (merged.walk.contains("samples_failed"))
+    std::sort(merged.walk["samples_failed"].begin(), merged.walk["samples_failed"].end(),
+              [](const json& a, const json& b) { return a.value("index", 0) < b.value("index", 0); });
   for (std::size_t i = 1; i < merged.records.size(); ++i)
     if (merged.records[i]["index"] == merged.records[i - 1]["index"])
       throw std::runtime_error(dir + ": sample index " + merged.records[i]["index"].dump() + " appears in two shards");
   return merged;
 }
 
-}  // namespace prime::cli
+}  // namespace prime::pipeline
