@@ -41,7 +41,7 @@ int generate_one(const ParsedArgs& args, const ParamSet& params) {
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
-      choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
   const GeneratorSettings settings = GeneratorSettings::from(params);
   const CandidateSet set = generate_candidates(scene, sample, settings);
   const auto best = oracle(set, scene, sample);

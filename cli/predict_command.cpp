@@ -63,7 +63,7 @@ int predict(const ParsedArgs& args) {
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
-      choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
   const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
   if (set.feasible.empty())
     throw std::runtime_error("no feasible candidate for target " + sample.target_id + ": " +

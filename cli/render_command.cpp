@@ -152,7 +152,7 @@ Tile tile_for(const Scene& scene, const PredictionSample& sample, const ParamSet
 Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
                 const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
   const Scene scene = io::load_scene(find_scene(index, scene_id));
-  const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
+  const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
                                                 single ? args.get("t0") : std::nullopt);
   const std::string title =
       single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
@@ -297,7 +297,7 @@ int render(const ParsedArgs& args) {
   }
   if (args.has("compare")) {
     const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
-    const PredictionSample sample = choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+    const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
     tiles = comparison_tiles(scene, sample, params, options, *model, *args.get("compare"));
     scene_ids.clear();
     columns = 2;

@@ -18,16 +18,6 @@ std::vector<OptionSpec> with_selection(std::vector<OptionSpec> options) {
   return options;
 }
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  for (std::string rest = text; !rest.empty();) {
-    const auto comma = rest.find(',');
-    if (comma != 0) out.push_back(rest.substr(0, comma));
-    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-  }
-  return out;
-}
-
 pipeline::SampleFilter filter_from_args(const ParsedArgs& args) {
   pipeline::SampleFilter f;
   f.scenes = split_list(args.get("scenes").value_or(""));
@@ -71,7 +61,7 @@ std::optional<std::size_t> parse_t0(const std::optional<std::string>& t0) {
   return step;
 }
 
-PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
+PredictionSample sample_from_args(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
                                const std::optional<std::string>& t0) {
   try {
     return pipeline::resolve_sample(scene, settings, target, parse_t0(t0));

@@ -29,10 +29,9 @@ void apply_held_out(const ParsedArgs& args, pipeline::SampleFilter& filter, cons
 std::optional<std::size_t> parse_t0(const std::optional<std::string>& t0);
 
 // The sample for --target / --t0 (pipeline::resolve_sample; its errors name the option).
-PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings,
+PredictionSample sample_from_args(const Scene& scene, const SampleSettings& settings,
                                const std::optional<std::string>& target, const std::optional<std::string>& t0);
 
-// "a,b,,c" -> {a, b, c}: the comma-separated option values.
-std::vector<std::string> split_list(const std::string& text);
+using pipeline::split_list;  // "a,b,,c" -> {a, b, c}
 
 }  // namespace prime::cli

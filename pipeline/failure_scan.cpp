@@ -59,7 +59,7 @@ FailureScan scan_failures(const io::DatasetIndex& index, const SampleFilter& fil
           else ++scan.skipped;
           if (hooks.on_sample) hooks.on_sample(value ? &scan.rows.back() : nullptr);
         },
-        "failures");
+        "failures", hooks.on_scene);
   } catch (const Stop&) {
   }
   scan.skipped += scan.walk.samples_failed.size();

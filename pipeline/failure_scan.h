@@ -40,6 +40,7 @@ struct FailureScan {
 struct FailureScanHooks {
   std::function<bool()> stop;                              // polled between samples; true ends the scan
   std::function<void(const FailureRow* row)> on_sample;    // after each sample (row null: skipped)
+  std::function<void()> on_scene;                          // after each selected scene
 };
 
 // `prime` (a PRIME forecaster) is needed for the metrics with k > 0 (InputError otherwise).

@@ -2,6 +2,7 @@
 
 #include "generator/coverage.h"
 #include "pipeline/input_error.h"
+#include "pipeline/sample_selection.h"
 
 #include <algorithm>
 
@@ -40,11 +41,7 @@ const ForecasterEntry& find_forecaster(const std::string& name) {
 
 std::vector<std::string> method_list(const std::string& baselines) {
   std::vector<std::string> methods{"prime"};
-  for (std::string rest = baselines; !rest.empty();) {
-    const auto comma = rest.find(',');
-    const std::string m = rest.substr(0, comma);
-    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-    if (m.empty()) continue;
+  for (const std::string& m : split_list(baselines)) {
     const auto it = std::find_if(forecasters().begin(), forecasters().end(),
                                  [&](const ForecasterEntry& e) { return e.name == m && e.baseline; });
     if (it == forecasters().end()) throw InputError("baselines", "--baselines knows " + baseline_names() + ", got '" + m + "'");
@@ -58,6 +55,14 @@ MethodSet::MethodSet(const std::vector<std::string>& names, const MethodModels& 
   for (const auto& name : names) {
     if (methods_.count(name)) continue;
     methods_[name] = find_forecaster(name == imported_name_ ? "imported" : name).make(models);
+  }
+}
+
+MethodSet::MethodSet(std::vector<std::pair<std::string, std::unique_ptr<Forecaster>>> methods) {
+  for (auto& [name, forecaster] : methods) {
+    if (methods_.count(name)) throw InputError("method", "method '" + name + "' given twice");
+    names_.push_back(name);
+    methods_[name] = std::move(forecaster);
   }
 }
 

@@ -85,6 +85,8 @@ std::vector<std::string> method_list(const std::string& baselines);
 class MethodSet {
  public:
   MethodSet(const std::vector<std::string>& names, const MethodModels& models, const std::string& imported_name = "imported");
+  // Forecasters given directly, in this order (a method outside the registry: tests, tools).
+  explicit MethodSet(std::vector<std::pair<std::string, std::unique_ptr<Forecaster>>> methods);
   const std::vector<std::string>& names() const { return names_; }
   const Forecaster& at(const std::string& name) const;
   bool imports(const std::string& name) const { return name == imported_name_; }

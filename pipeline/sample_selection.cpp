@@ -55,6 +55,16 @@ std::string sample_key(const std::string& scene, const std::string& target, std:
   return scene + "/" + target + "/" + std::to_string(t0);
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  for (std::string rest = text; !rest.empty();) {
+    const auto comma = rest.find(',');
+    if (comma != 0) out.push_back(rest.substr(0, comma));
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
+  return out;
+}
+
 std::vector<std::string> read_split(const std::string& path, const std::string& part) {
   if (part != "train" && part != "val") throw InputError("split", "--split expects train or val, got '" + part + "'");
   std::ifstream in(path);
@@ -115,7 +125,8 @@ json DatasetWalk::samples_failed_json() const {
 json DatasetWalk::to_json() const { return {{"scenes", scenes_json()}, {"samples_failed", samples_failed_json()}}; }
 
 DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& settings,
-                            const SampleVisit& visit, const std::string& progress_label) {
+                            const SampleVisit& visit, const std::string& progress_label,
+                            const std::function<void()>& after_scene) {
   const auto start = std::chrono::steady_clock::now();
   DatasetWalk walk;
   std::size_t position = 0;
@@ -129,6 +140,7 @@ DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& f
     } catch (const std::exception& e) {
       std::cerr << progress_label << ": " << e.what() << " (scene skipped)\n";  // the same in every shard
       walk.scenes_failed.push_back({entry.id, e.what()});
+      if (after_scene) after_scene();
       continue;
     }
     const SampleSelection selection = select_samples(scene, settings);
@@ -152,6 +164,7 @@ DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& f
                      walk.samples_visited / s);
       }
     }
+    if (after_scene) after_scene();
   }
   return walk;
 }

@@ -34,6 +34,9 @@ PredictionSample resolve_sample(const Scene& scene, const SampleSettings& settin
 
 std::string sample_key(const std::string& scene, const std::string& target, std::size_t t0);
 
+// "a,b,,c" -> {a, b, c}: the comma-separated lists of options and requests.
+std::vector<std::string> split_list(const std::string& text);
+
 // A scene-level split file (samples/splits/shared_data.json):
 //   {"name", "doc", "train": [scene id, ...], "val": [scene id, ...]}
 // The scene ids of part `part` ("train" or "val"). InputError("split") naming the file and
@@ -84,7 +87,9 @@ using SampleVisit = std::function<void(const Scene&, const PredictionSample&, st
 // sequence), with progress on stderr every 50 samples. A visit that throws InputError stops
 // the walk (the request itself is wrong); any other exception is reported on stderr, counted
 // in samples_failed, and the walk goes on.
+// after_scene, when given, runs after each selected scene (loaded, failed or without samples).
 DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& settings,
-                            const SampleVisit& visit, const std::string& progress_label);
+                            const SampleVisit& visit, const std::string& progress_label,
+                            const std::function<void()>& after_scene = {});
 
 }  // namespace prime::pipeline

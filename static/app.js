@@ -433,7 +433,7 @@ function kvTable(rows) {
     a.textContent = k;
     const b = document.createElement('td');
     b.className = 'num';
-    b.textContent = v;
+    b.textContent = typeof v === 'number' ? String(+v.toFixed(3)) : v;  // the API sends full precision
     tr.append(a, b);
     table.appendChild(tr);
   }
@@ -529,10 +529,9 @@ $('reset-params').addEventListener('click', () => {
 // ---------- failures ----------
 $('failure-form').addEventListener('submit', async (e) => {
   e.preventDefault();
-  const q = new URLSearchParams({ metric: $('failure-metric').value, threshold: $('failure-threshold').value });
-  for (const [k, v] of Object.entries(state.params)) q.append('param', `${k}=${v}`);
+  const request = { metric: $('failure-metric').value, threshold: Number($('failure-threshold').value), params: { ...state.params } };
   try {
-    const started = await getJson(`/api/failures?${q}`);
+    const started = await postJson('/api/failures', request);
     for (;;) {
       const job = await getJson(`/api/jobs/${started.job}`);
       const pr = job.progress;
@@ -547,13 +546,13 @@ function showFailures(job) {
   const ol = $('failure-list');
   ol.replaceChildren();
   if (job.summary) {
-    $('failure-progress').textContent = `${job.summary.above_threshold} of ${job.summary.samples} samples with ${job.metric} ≥ ${job.threshold} (mean ${job.summary.mean})`;
+    $('failure-progress').textContent = `${job.summary.above_threshold} of ${job.summary.samples} samples with ${job.metric} ≥ ${job.threshold} (mean ${+job.summary.mean.toFixed(3)})`;
   }
   for (const row of job.worst || []) {
     const li = document.createElement('li');
     const b = document.createElement('button');
     b.type = 'button';
-    b.textContent = `${row.value}  ${row.scene.slice(0, 8)}… ${row.target} @${row.t0}`;
+    b.textContent = `${+row.value.toFixed(3)}  ${row.scene.slice(0, 8)}… ${row.target} @${row.t0}`;
     b.title = `${row.scene} target ${row.target} t0 ${row.t0}`;
     b.addEventListener('click', async () => {
       state.target = row.target;
@@ -588,8 +587,9 @@ async function start() {
   buildLayerToggles();
   view.setLayers(state.layers, state.hiddenReasons);
   try {
-    specs = (await getJson('/api/params')).params;
-    paramsPanel = new ParamsPanel($('params'), specs, onParamChange);
+    const catalog = await getJson('/api/params');
+    specs = catalog.params;
+    paramsPanel = new ParamsPanel($('params'), specs, catalog.groups, onParamChange);
     paramsPanel.setValues(state.params);
     const health = await getJson('/api/health');
     const badge = $('model-status');

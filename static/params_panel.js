@@ -1,9 +1,6 @@
-// The constraint panel: one slider per declared tunable, built from GET /api/params (the
-// page hard-codes none). Groups that shape training or the network's architecture do not
-// change a served prediction, so they are left out; so do the offline baselines' (regressor,
-// nn), which only `prime eval` and the experiments run.
-const SKIPPED_GROUPS = new Set(['model', 'train', 'regressor', 'nn']);
-const OPEN_GROUPS = new Set(['constraints', 'sampling']);
+// The constraint panel: one slider per declared tunable of the groups GET /api/params says
+// have sliders (those that change a served prediction), defaults and groups from there: the
+// page hard-codes none.
 
 function decimals(step) {
   if (step >= 1) return 0;
@@ -12,9 +9,12 @@ function decimals(step) {
 
 export class ParamsPanel {
   // onChange(name, value|undefined) runs on every move; undefined means back to the default.
-  constructor(container, specs, onChange) {
+  // groups: [{name, sliders, open}] as /api/params lists them.
+  constructor(container, specs, groups, onChange) {
     this.container = container;
-    this.specs = new Map(specs.filter((s) => !SKIPPED_GROUPS.has(s.group)).map((s) => [s.name, s]));
+    const withSliders = new Set(groups.filter((g) => g.sliders).map((g) => g.name));
+    this.open = new Set(groups.filter((g) => g.open).map((g) => g.name));
+    this.specs = new Map(specs.filter((s) => withSliders.has(s.group)).map((s) => [s.name, s]));
     this.inputs = new Map();
     this.onChange = onChange;
     this.build();
@@ -29,7 +29,7 @@ export class ParamsPanel {
     this.container.replaceChildren();
     for (const [group, specs] of groups) {
       const details = document.createElement('details');
-      details.open = OPEN_GROUPS.has(group);
+      details.open = this.open.has(group);
       const summary = document.createElement('summary');
       summary.textContent = `${group} (${specs.length})`;
       details.appendChild(summary);

@@ -25,10 +25,15 @@ prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
 prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
-if(TARGET cli_tests)
-  add_dependencies(cli_tests prime)
-  target_compile_definitions(cli_tests PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
-endif()
+# The pipeline library's own tests (links libtorch through the evaluator).
+prime_test_folder(pipeline_tests pipeline prime_pipeline)
+# cli_tests run the real binary; web_tests compare the API with it.
+foreach(t cli_tests web_tests)
+  if(TARGET ${t})
+    add_dependencies(${t} prime)
+    target_compile_definitions(${t} PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
+  endif()
+endforeach()
 
 # The page in a real browser: headless Debian Chromium driven by playwright-core from
 # tests/browser (npm ci there); skipped, not failed, where node or Chromium is missing.

@@ -1,7 +1,7 @@
 # prime_web: the workbench's HTTP server (prime serve): routes and JSON mapping over the
 # engine, the renderer and the learned evaluator. server.cpp is the only file that
 # includes httplib.h (its <resolv.h> breaks Eigen), and it includes no engine geometry.
-add_library(prime_web STATIC server.cpp workbench.cpp work_queue.cpp static_files.cpp)
+add_library(prime_web STATIC server.cpp workbench.cpp failure_jobs.cpp work_queue.cpp static_files.cpp)
 target_include_directories(prime_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prime_web
   PUBLIC prime_engine prime_pipeline nlohmann_json::nlohmann_json

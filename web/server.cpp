@@ -112,11 +112,16 @@ struct Server::Impl {
     http.Get("/api/params", route([this](const httplib::Request&, httplib::Response& res) {
                send_json(res, 200, workbench.params_json());
              }));
+    // Both may load scenes: on a worker, never on the HTTP thread (a page of scenes
+    // summarised already is answered at once).
     http.Get("/api/scenes", route([this](const httplib::Request& req, httplib::Response& res) {
-               send_json(res, 200, workbench.scenes(req.params).dump());
+               if (const auto page = workbench.cached_scenes(req.params)) return send_json(res, 200, page->dump());
+               send_json(res, 200, on_worker<std::string>([this, &req](std::size_t) { return workbench.scenes(req.params).dump(); }));
              }));
     http.Get(R"(/api/scenes/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
-               send_json(res, 200, *workbench.scene_json(req.matches[1].str()));
+               const std::string id = req.matches[1].str();
+               send_json(res, 200, *on_worker<std::shared_ptr<const std::string>>(
+                                       [this, &id](std::size_t) { return workbench.scene_json(id); }));
              }));
     http.Post("/api/predict", route([this](const httplib::Request& req, httplib::Response& res) {
                 const PredictRequest request = workbench.parse_predict(req.body);
@@ -139,10 +144,12 @@ struct Server::Impl {
                  res.set_content(payload->body, payload->content_type.c_str());
                }));
     }
-    http.Get("/api/failures", route([this](const httplib::Request& req, httplib::Response& res) {
-               json started = workbench.start_failures(req.params);
-               send_json(res, started["reused"].get<bool>() ? 200 : 202, started.dump());
-             }));
+    // Starts (or finds) a failure job: a POST, since it sets work going; it runs on the queue.
+    http.Post("/api/failures", route([this](const httplib::Request& req, httplib::Response& res) {
+                json started = workbench.start_failures(
+                    req.body, [this](std::function<void(std::size_t)> task) { return queue.try_submit(std::move(task)); });
+                send_json(res, started["reused"].get<bool>() ? 200 : 202, started.dump());
+              }));
     http.Get(R"(/api/jobs/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
                send_json(res, 200, workbench.job(req.matches[1].str()).dump());
              }));
@@ -197,8 +204,8 @@ Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(o
 
 Server::~Server() {
   stop();
+  impl_->workbench.stop();  // first: a failure job on a worker ends at its next sample
   impl_->queue.stop();
-  impl_->workbench.stop();
 }
 
 int Server::bind() {
@@ -219,8 +226,8 @@ int Server::bind() {
 void Server::run() {
   if (impl_->bound_port < 0) bind();
   impl_->http.listen_after_bind();
-  impl_->queue.stop();
   impl_->workbench.stop();
+  impl_->queue.stop();
 }
 
 void Server::stop() { impl_->http.stop(); }

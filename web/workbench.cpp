@@ -11,7 +11,13 @@
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
 #include "renderer/svg.h"
+#include "pipeline/failure_scan.h"
+#include "pipeline/forecaster.h"
+#include "pipeline/run_settings.h"
+#include "pipeline/sample_selection.h"
+#include "pipeline/scoring.h"
 #include "scene/samples.h"
+#include "web/failure_jobs.h"
 #include "web/lru_cache.h"
 
 #include <algorithm>
@@ -230,86 +236,32 @@ json scene_document(const Scene& scene, const SampleSelection& selection) {
   return out;
 }
 
-// As `prime generate --target --t0` chooses: the first selected sample (of the target, if
-// given); with t0, exactly that window, checked against the scene's length.
-PredictionSample choose_sample(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
+// The pipeline's sample for (scene, target?, t0?), its errors as the API's.
+PredictionSample sample_of_request(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
                                const std::optional<std::size_t>& t0) {
-  const SampleSelection selection = select_samples(scene, settings);
-  if (target && !scene.find_track(*target)) throw ApiError(404, "no track '" + *target + "' in scene " + scene.id, "target");
-  if (t0) {
-    const std::string id = target ? *target : (selection.samples.empty() ? std::string() : selection.samples[0].target_id);
-    if (id.empty()) throw ApiError(400, "t0 needs a target: the scene has no default sample", "target");
-    const auto history = static_cast<std::size_t>(std::llround(settings.history_s / scene.dt));
-    const auto future = static_cast<std::size_t>(std::llround(settings.future_s / scene.dt));
-    if (*t0 + 1 < history || *t0 + future >= scene.num_steps)
-      throw ApiError(400,
-                     "t0 " + std::to_string(*t0) + " leaves no room for " + std::to_string(history) + " observed and " +
-                         std::to_string(future) + " future steps in a scene of " + std::to_string(scene.num_steps) +
-                         " (valid: " + std::to_string(history > 0 ? history - 1 : 0) + ".." +
-                         std::to_string(scene.num_steps > future ? scene.num_steps - future - 1 : 0) + ")",
-                     "t0");
-    return {scene.id, id, *t0, history, future, SampleOrigin::Window};
+  try {
+    return pipeline::resolve_sample(scene, settings, target, t0);
+  } catch (const pipeline::InputError& e) {
+    throw ApiError(e.kind() == pipeline::InputError::Kind::NotFound ? 404 : 400, e.what(), e.field());
   }
-  for (const auto& s : selection.samples)
-    if (!target || s.target_id == *target) return s;
-  if (target) throw ApiError(400, "track '" + *target + "' gives no sample with these settings: give t0", "target");
-  throw ApiError(400, "scene " + scene.id + " has no sample with these settings: give target and t0", "target");
 }
 
-Forecast forecast_of(const Prediction& prediction) {
-  Forecast forecast;
-  for (const auto& t : prediction.trajectories) {
-    Polyline line;
-    for (const auto& st : t.candidate.states) line.push_back(st.position);
-    forecast.trajectories.push_back(std::move(line));
-    forecast.probabilities.push_back(t.probability);
+void apply_setting(ParamSet& params, const std::string& name) {
+  try {
+    pipeline::apply_setting(params, name);
+  } catch (const pipeline::InputError& e) {
+    throw ApiError(400, e.what(), "setting");
   }
-  return forecast;
 }
 
+// Full precision: the same numbers as `prime eval`'s records (the page rounds for display).
 json metrics_json(const SampleMetrics& m) {
-  json out{{"k_used", m.k_used}, {"best", m.best}, {"minADE", r3(m.min_ade)}, {"minFDE", r3(m.min_fde)},
-           {"MR", m.miss ? 1 : 0}};
-  if (m.brier_min_fde) out["brier_minFDE"] = r3(*m.brier_min_fde);
+  json out{{"k_used", m.k_used}, {"best", m.best}, {"minADE", m.min_ade}, {"minFDE", m.min_fde}, {"MR", m.miss ? 1 : 0}};
+  if (m.p_min_ade) out["p_minADE"] = *m.p_min_ade;
+  if (m.p_min_fde) out["p_minFDE"] = *m.p_min_fde;
+  if (m.brier_min_fde) out["brier_minFDE"] = *m.brier_min_fde;
   return out;
 }
-
-// The failure browser's metrics; the first six need the evaluator's K trajectories.
-struct MetricChoice {
-  std::string name;
-  std::size_t k = 0;  // 0: the generator's oracle
-  enum Kind { Ade, Fde, Miss } kind = Fde;
-};
-
-const std::vector<MetricChoice>& metric_choices() {
-  static const std::vector<MetricChoice> choices = {
-      {"minADE1", 1, MetricChoice::Ade}, {"minFDE1", 1, MetricChoice::Fde}, {"MR1", 1, MetricChoice::Miss},
-      {"minADE6", 6, MetricChoice::Ade}, {"minFDE6", 6, MetricChoice::Fde}, {"MR6", 6, MetricChoice::Miss},
-      {"oracleADE", 0, MetricChoice::Ade}, {"oracleFDE", 0, MetricChoice::Fde}};
-  return choices;
-}
-
-struct FailureRow {
-  std::string scene, target;
-  std::size_t t0 = 0;
-  double value = 0.0;
-  std::size_t feasible = 0;
-};
-
-struct FailureJob {
-  std::string id, key, metric;
-  double threshold = 0.0;
-  Clock::time_point started = Clock::now();
-  std::atomic<std::size_t> scenes_done{0}, samples_done{0};
-  std::size_t scenes_total = 0;
-  std::atomic<bool> finished{false};
-  mutable std::mutex mutex;  // guards the fields below
-  std::string state = "running";  // running, done, failed, cancelled
-  std::string error;
-  std::vector<FailureRow> rows;
-  std::size_t skipped = 0;  // samples without a value (no candidate, no ground truth)
-  double elapsed_ms = 0.0;
-};
 
 }  // namespace
 
@@ -327,11 +279,8 @@ struct Workbench::Impl {
   std::map<std::string, json> summaries;  // one small entry per listed scene
   std::mutex model_mutex;                 // the network is run by one request at a time
   std::vector<std::unique_ptr<render::PngRenderer>> renderers;  // slot i touched only by worker i
-  mutable std::mutex jobs_mutex;
-  std::map<std::string, std::shared_ptr<FailureJob>> jobs;
-  std::vector<std::string> job_order;
-  std::vector<std::pair<std::shared_ptr<FailureJob>, std::jthread>> job_threads;
-  std::size_t next_job = 1;
+  std::optional<pipeline::MethodSet> prime;  // PRIME as the pipeline runs it, when a model is loaded
+  std::unique_ptr<FailureJobs> failure_jobs;
 
   explicit Impl(WorkbenchOptions o)
       : options(std::move(o)),
@@ -378,45 +327,56 @@ struct Workbench::Impl {
     return out;
   }
 
-  void run_job(const std::shared_ptr<FailureJob>& job, ParamSet params, std::stop_token stop);
 };
 
 Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   impl_->index = io::index_dataset(impl_->options.data_root);
   if (impl_->index.scenes.empty()) throw std::runtime_error("no scenes found under " + impl_->options.data_root);
   for (std::size_t i = 0; i < impl_->index.scenes.size(); ++i) impl_->by_id[impl_->index.scenes[i].id] = i;
-  json list = json::array();
+  if (impl_->options.model)
+    impl_->prime.emplace(std::vector<std::string>{"prime"},
+                         pipeline::MethodModels{impl_->options.model.get(), &impl_->model_mutex});
+  impl_->failure_jobs = std::make_unique<FailureJobs>(impl_->index, impl_->prime ? &impl_->prime->at("prime") : nullptr,
+                                                      impl_->options.max_jobs);
+  json list = json::array(), groups = json::array();
   for (const auto& spec : all_param_specs()) {
-    const auto dot = spec.name.find('.');
-    list.push_back({{"name", spec.name}, {"group", spec.name.substr(0, dot)}, {"default", spec.default_value},
+    const std::string group = spec.name.substr(0, spec.name.find('.'));
+    list.push_back({{"name", spec.name}, {"group", group}, {"default", spec.default_value},
                     {"min", spec.min}, {"max", spec.max}, {"step", spec.step}, {"unit", spec.unit}, {"doc", spec.doc}});
+    if (std::none_of(groups.begin(), groups.end(), [&](const json& g) { return g["name"] == group; })) {
+      // Training, the network's architecture and the offline baselines (regressor, nn, run
+      // by `prime eval` only) do not change a served prediction: no sliders for them.
+      const bool sliders = group != "model" && group != "train" && group != "regressor" && group != "nn";
+      groups.push_back({{"name", group}, {"sliders", sliders}, {"open", group == "constraints" || group == "sampling"}});
+    }
   }
-  impl_->params_document = json{{"params", list}}.dump();
+  impl_->params_document = json{{"params", list}, {"groups", groups}}.dump();
 }
 
 Workbench::~Workbench() { stop(); }
 
-void Workbench::stop() {
-  std::vector<std::pair<std::shared_ptr<FailureJob>, std::jthread>> threads;
-  {
-    std::lock_guard lock(impl_->jobs_mutex);
-    threads.swap(impl_->job_threads);
-  }
-  for (auto& [job, thread] : threads) thread.request_stop();
-  threads.clear();  // joins
-}
+void Workbench::stop() { impl_->failure_jobs->stop(); }
 
 bool Workbench::has_model() const { return impl_->options.model != nullptr; }
 std::size_t Workbench::scene_count() const { return impl_->index.scenes.size(); }
 
 json Workbench::health() const {
+  // The pipeline's methods, as `prime eval --baselines` knows them; the server runs PRIME.
+  json methods = json::array();
+  for (const auto& m : pipeline::forecasters())
+    methods.push_back({{"name", m.name}, {"doc", m.doc}, {"baseline", m.baseline},
+                       {"served", m.name == "prime" && impl_->options.model != nullptr}});
   return {{"status", "ok"}, {"scenes", impl_->index.scenes.size()}, {"data", impl_->index.root},
-          {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}};
+          {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}, {"methods", methods}};
 }
 
 const std::string& Workbench::params_json() const { return impl_->params_document; }
 
-json Workbench::scenes(const QueryParams& query) {
+json Workbench::scenes(const QueryParams& query) { return *scenes_page(query, true); }
+
+std::optional<json> Workbench::cached_scenes(const QueryParams& query) { return scenes_page(query, false); }
+
+std::optional<json> Workbench::scenes_page(const QueryParams& query, bool load) {
   const std::size_t offset = query_value(query, "offset") ? parse_count(*query_value(query, "offset"), "offset", 1u << 30) : 0;
   const std::size_t limit = query_value(query, "limit") ? parse_count(*query_value(query, "limit"), "limit", 500) : 50;
   const std::string filter = lowercase(query_value(query, "filter").value_or(""));
@@ -437,6 +397,7 @@ json Workbench::scenes(const QueryParams& query) {
       }
     }
     // First listing of this scene: load it once for its duration and sample count.
+    if (!load) return std::nullopt;
     json summary{{"id", e.id}, {"format", to_string(e.format)}, {"source", e.path}};
     try {
       const auto scene = impl_->scene(e.id);
@@ -452,7 +413,7 @@ json Workbench::scenes(const QueryParams& query) {
     impl_->summaries[e.id] = summary;
     items.push_back(std::move(summary));
   }
-  return {{"total", matching.size()}, {"offset", offset}, {"limit", limit}, {"filter", filter}, {"scenes", items}};
+  return json{{"total", matching.size()}, {"offset", offset}, {"limit", limit}, {"filter", filter}, {"scenes", items}};
 }
 
 std::shared_ptr<const std::string> Workbench::scene_json(const std::string& id) {
@@ -483,6 +444,21 @@ void read_sample_fields(const json& body, std::string& scene, std::optional<std:
   }
 }
 
+// body.params, when there: {name: number or boolean}, each a declared tunable.
+void read_params_object(const json& body, ParamSet& out) {
+  if (!body.contains("params")) return;
+  const json& params = body["params"];
+  if (!params.is_object()) throw ApiError(400, "params must be an object of {name: number}", "params");
+  for (const auto& [name, value] : params.items()) {
+    const std::string field = "params." + name;
+    double number = 0.0;
+    if (value.is_boolean()) number = value.get<bool>() ? 1.0 : 0.0;
+    else if (value.is_number()) number = value.get<double>();
+    else throw ApiError(400, field + " must be a number", field);
+    set_param(out, name, number, field);
+  }
+}
+
 }  // namespace
 
 PredictRequest Workbench::parse_predict(const std::string& body_text) const {
@@ -500,18 +476,7 @@ PredictRequest Workbench::parse_predict(const std::string& body_text) const {
   PredictRequest request{"", std::nullopt, std::nullopt, impl_->defaults, StateDetailRequest::All, ""};
   read_sample_fields(body, request.scene, request.target, request.t0);
   impl_->entry(request.scene, "scene");
-  if (body.contains("params")) {
-    const json& params = body["params"];
-    if (!params.is_object()) throw ApiError(400, "params must be an object of {name: number}", "params");
-    for (const auto& [name, value] : params.items()) {
-      const std::string field = "params." + name;
-      double number = 0.0;
-      if (value.is_boolean()) number = value.get<bool>() ? 1.0 : 0.0;
-      else if (value.is_number()) number = value.get<double>();
-      else throw ApiError(400, field + " must be a number", field);
-      set_param(request.params, name, number, field);
-    }
-  }
+  read_params_object(body, request.params);
   if (body.contains("k")) {
     if (!body["k"].is_number_integer()) throw ApiError(400, "k must be a whole number", "k");
     set_param(request.params, "predict.k", body["k"].get<double>(), "k");
@@ -537,7 +502,7 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   const auto start = Clock::now();
   const auto scene = impl_->scene(request.scene);
   const PredictionSample sample =
-      choose_sample(*scene, SampleSettings::from(request.params), request.target, request.t0);
+      sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
   const CandidateSet set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
   const MetricSettings metric_settings = MetricSettings::from(request.params);
   const auto oracle_result = oracle(set, *scene, sample, metric_settings.miss_threshold_m);
@@ -596,11 +561,16 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
     for (double s : prediction->scores) scores.push_back(std::round(s * 1e7) / 1e7);
     out["prediction"] = {{"k", prediction->trajectories.size()}, {"nms_threshold_m", prediction->nms_threshold_m},
                          {"evaluator_ms", r3(evaluator_ms)}, {"trajectories", trajectories}, {"scores", scores}};
-    if (truth && !prediction->trajectories.empty()) {
+    if (!truth) {
+      out["metrics"] = {{"error", "no ground truth"}};
+    } else if (!prediction->trajectories.empty()) {
       try {
-        const Forecast forecast = forecast_of(*prediction);
-        out["metrics"] = {{"k1", metrics_json(forecast_metrics(forecast, *truth, 1, metric_settings))},
-                          {"k6", metrics_json(forecast_metrics(forecast, *truth, 6, metric_settings))},
+        // Scored as `prime eval` scores: on the benchmark's grid, whatever sampling.dt is.
+        const pipeline::ForecastScore score = pipeline::score_forecast(
+            pipeline::to_benchmark_grid(*prediction, sample.future_steps, scene->dt), *truth, metric_settings);
+        out["metrics"] = {{"k1", metrics_json(score.k1)},
+                          {"k6", metrics_json(score.k6)},
+                          {"infeasible", score.infeasible},
                           {"miss_threshold_m", metric_settings.miss_threshold_m}};
       } catch (const MetricsError& e) {
         out["metrics"] = {{"error", e.what()}};
@@ -637,12 +607,7 @@ FigureRequest Workbench::parse_figure(const QueryParams& query, FigureFormat for
   impl_->entry(request.scene, "scene");
   request.target = query_value(query, "target");
   if (const auto t0 = query_value(query, "t0")) request.t0 = parse_count(*t0, "t0", 1u << 30);
-  if (const auto setting = query_value(query, "setting")) {
-    if (*setting != "av1" && *setting != "av2") throw ApiError(400, "setting must be av1 or av2", "setting");
-    const SampleSettings preset = SampleSettings::preset(*setting);
-    set_param(request.params, "sample.history_s", preset.history_s, "setting");
-    set_param(request.params, "sample.future_s", preset.future_s, "setting");
-  }
+  if (const auto setting = query_value(query, "setting")) apply_setting(request.params, *setting);
   apply_query_params(query, request.params);
   request.layers = figures::default_layers();
   if (impl_->options.model) request.layers.push_back("selected");
@@ -698,7 +663,7 @@ std::shared_ptr<const Payload> Workbench::cached_figure(const FigureRequest& req
 std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker) {
   if (auto hit = impl_->figures.find(request.cache_key)) return hit;
   const auto scene = impl_->scene(request.scene);
-  const PredictionSample sample = choose_sample(*scene, SampleSettings::from(request.params), request.target, request.t0);
+  const PredictionSample sample = sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
   figures::FigureOptions options;
   options.layers = request.layers;
   options.width_px = request.width_px;
@@ -748,150 +713,36 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
   return result;
 }
 
-json Workbench::start_failures(const QueryParams& query) {
-  const std::string metric = query_value(query, "metric").value_or("minFDE6");
-  const auto choice = std::find_if(metric_choices().begin(), metric_choices().end(),
-                                   [&](const MetricChoice& c) { return c.name == metric; });
-  if (choice == metric_choices().end()) {
-    std::string names;
-    for (const auto& c : metric_choices()) names += (names.empty() ? "" : ", ") + c.name;
-    throw ApiError(400, "unknown metric '" + metric + "' (known: " + names + ")", "metric");
-  }
-  if (choice->k > 0 && !impl_->options.model)
-    throw ApiError(409, metric + " needs the learned evaluator and no model is loaded; oracleFDE and oracleADE work without one",
-                   "metric");
-  const double threshold = query_value(query, "threshold") ? parse_number(*query_value(query, "threshold"), "threshold") : 2.0;
-  if (threshold < 0.0) throw ApiError(400, "threshold must be non-negative", "threshold");
-  ParamSet params = impl_->defaults;
-  apply_query_params(query, params);
-  char threshold_text[32];
-  std::snprintf(threshold_text, sizeof threshold_text, "%.17g", threshold);
-  const std::string key = metric + "|" + threshold_text + "|" + params_key(params);
-
-  std::lock_guard lock(impl_->jobs_mutex);
-  for (const auto& [id, job] : impl_->jobs) {
-    std::lock_guard job_lock(job->mutex);
-    if (job->key == key && (job->state == "running" || job->state == "done"))
-      return {{"job", id}, {"reused", true}, {"state", job->state}};
-  }
-  if (impl_->jobs.size() >= impl_->options.max_jobs) {
-    // Evict the oldest finished job; when all of them still run the server is busy.
-    auto victim = std::find_if(impl_->job_order.begin(), impl_->job_order.end(),
-                               [&](const std::string& id) { return impl_->jobs[id]->finished.load(); });
-    if (victim == impl_->job_order.end()) throw ApiError(503, "every failure-job slot is busy; retry later", "metric");
-    impl_->jobs.erase(*victim);
-    impl_->job_order.erase(victim);
-  }
-  auto job = std::make_shared<FailureJob>();
-  job->id = "job-" + std::to_string(impl_->next_job++);
-  job->key = key;
-  job->metric = metric;
-  job->threshold = threshold;
-  job->scenes_total = impl_->index.scenes.size();
-  impl_->jobs[job->id] = job;
-  impl_->job_order.push_back(job->id);
-  // Finished threads are joined lazily here, so the list stays as long as the running jobs.
-  std::erase_if(impl_->job_threads, [](const auto& entry) { return entry.first->finished.load(); });
-  impl_->job_threads.emplace_back(
-      job, std::jthread([impl = impl_.get(), job, params](std::stop_token stop) { impl->run_job(job, params, stop); }));
-  return {{"job", job->id}, {"reused", false}, {"state", "running"}};
-}
-
-void Workbench::Impl::run_job(const std::shared_ptr<FailureJob>& job, ParamSet params, std::stop_token stop) {
-  const auto choice = *std::find_if(metric_choices().begin(), metric_choices().end(),
-                                    [&](const MetricChoice& c) { return c.name == job->metric; });
-  const SampleSettings sample_settings = SampleSettings::from(params);
-  const GeneratorSettings generator_settings = GeneratorSettings::from(params);
-  const MetricSettings metric_settings = MetricSettings::from(params);
-  const PredictSettings predict_settings = PredictSettings::from(params);
+json Workbench::start_failures(const std::string& body_text, const SubmitTask& submit) {
+  json body;
   try {
-    for (const auto& entry : index.scenes) {
-      if (stop.stop_requested()) {
-        std::lock_guard lock(job->mutex);
-        job->state = "cancelled";
-        break;
-      }
-      std::optional<Scene> scene;
-      try {
-        scene = io::load_scene(entry);
-      } catch (const std::exception&) {
-        ++job->scenes_done;
-        continue;
-      }
-      for (const auto& sample : select_samples(*scene, sample_settings).samples) {
-        if (stop.stop_requested()) break;
-        const CandidateSet set = generate_candidates(*scene, sample, generator_settings);
-        std::optional<double> value;
-        if (choice.k == 0) {
-          if (const auto o = oracle(set, *scene, sample, metric_settings.miss_threshold_m))
-            value = choice.kind == MetricChoice::Ade ? o->ade : choice.kind == MetricChoice::Fde ? o->fde : (o->miss ? 1.0 : 0.0);
-        } else if (const auto truth = ground_truth(*scene, sample)) {
-          double ms = 0.0;
-          if (const auto p = run_model(*scene, sample, set, predict_settings, ms); p && !p->trajectories.empty()) {
-            try {
-              const SampleMetrics m = forecast_metrics(forecast_of(*p), *truth, choice.k, metric_settings);
-              value = choice.kind == MetricChoice::Ade ? m.min_ade : choice.kind == MetricChoice::Fde ? m.min_fde : (m.miss ? 1.0 : 0.0);
-            } catch (const MetricsError&) {
-            }
-          }
-        }
-        std::lock_guard lock(job->mutex);
-        if (value) job->rows.push_back({scene->id, sample.target_id, sample.t0, *value, set.feasible.size()});
-        else ++job->skipped;
-        ++job->samples_done;
-      }
-      ++job->scenes_done;
-    }
-    std::lock_guard lock(job->mutex);
-    if (job->state == "running") job->state = "done";
-  } catch (const std::exception& e) {
-    std::lock_guard lock(job->mutex);
-    job->state = "failed";
-    job->error = e.what();
+    body = body_text.empty() ? json::object() : json::parse(body_text);
+  } catch (const json::parse_error& e) {
+    throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
   }
-  std::lock_guard lock(job->mutex);
-  std::stable_sort(job->rows.begin(), job->rows.end(), [](const FailureRow& a, const FailureRow& b) { return a.value > b.value; });
-  job->elapsed_ms = ms_since(job->started);
-  job->finished = true;
+  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object {metric, threshold, params}", "body");
+  for (const auto& [key, value] : body.items())
+    if (key != "metric" && key != "threshold" && key != "params")
+      throw ApiError(400, "unknown field '" + key + "' (known: metric, threshold, params)", key);
+  FailureJobRequest request{nullptr, 2.0, impl_->defaults, ""};
+  if (body.contains("metric") && !body["metric"].is_string()) throw ApiError(400, "metric must be a string", "metric");
+  try {
+    request.metric = &pipeline::find_failure_metric(body.value("metric", "minFDE6"));
+  } catch (const pipeline::InputError& e) {
+    throw ApiError(400, e.what(), "metric");
+  }
+  if (body.contains("threshold")) {
+    if (!body["threshold"].is_number()) throw ApiError(400, "threshold must be a number", "threshold");
+    request.threshold = body["threshold"].get<double>();
+  }
+  if (!(request.threshold >= 0.0)) throw ApiError(400, "threshold must be non-negative", "threshold");
+  read_params_object(body, request.params);
+  char threshold_text[32];
+  std::snprintf(threshold_text, sizeof threshold_text, "%.17g", request.threshold);
+  request.key = request.metric->name + "|" + threshold_text + "|" + params_key(request.params);
+  return impl_->failure_jobs->start(request, submit);
 }
 
-json Workbench::job(const std::string& id) const {
-  std::shared_ptr<FailureJob> job;
-  {
-    std::lock_guard lock(impl_->jobs_mutex);
-    const auto it = impl_->jobs.find(id);
-    if (it == impl_->jobs.end()) throw ApiError(404, "no job '" + id + "'", "id");
-    job = it->second;
-  }
-  std::lock_guard lock(job->mutex);
-  json out{{"job", job->id},
-           {"metric", job->metric},
-           {"threshold", job->threshold},
-           {"state", job->state},
-           {"progress",
-            {{"scenes_done", job->scenes_done.load()}, {"scenes_total", job->scenes_total},
-             {"samples_done", job->samples_done.load()},
-             {"fraction", job->scenes_total ? static_cast<double>(job->scenes_done.load()) / job->scenes_total : 1.0}}}};
-  if (!job->error.empty()) out["error"] = job->error;
-  if (job->finished) {
-    constexpr std::size_t kMaxRows = 200;  // the worst ones are what a person looks at
-    json worst = json::array();
-    std::size_t above = 0;
-    double sum = 0.0;
-    for (const auto& row : job->rows) {
-      sum += row.value;
-      if (row.value < job->threshold) continue;
-      ++above;
-      if (worst.size() < kMaxRows)
-        worst.push_back({{"scene", row.scene}, {"target", row.target}, {"t0", row.t0}, {"value", r3(row.value)},
-                         {"feasible", row.feasible}});
-    }
-    out["summary"] = {{"samples", job->rows.size()}, {"skipped", job->skipped}, {"above_threshold", above},
-                      {"mean", job->rows.empty() ? 0.0 : r3(sum / static_cast<double>(job->rows.size()))},
-                      {"elapsed_ms", r3(job->elapsed_ms)}};
-    out["worst"] = worst;
-  }
-  return out;
-}
+json Workbench::job(const std::string& id) const { return impl_->failure_jobs->report(id); }
 
 }  // namespace prime::web

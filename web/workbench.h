@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -84,7 +85,11 @@ class Workbench {
   nlohmann::json health() const;
   const std::string& params_json() const;  // every declared tunable, built once
   // offset/limit/filter as given in the query (validated here).
+  // Loads the scenes it has not summarised yet: run it on a worker.
   nlohmann::json scenes(const QueryParams& query);
+  // The same page when every scene on it is summarised already (cheap, for the HTTP
+  // thread); nullopt when one would need loading. Bad queries throw ApiError either way.
+  std::optional<nlohmann::json> cached_scenes(const QueryParams& query);
   std::shared_ptr<const std::string> scene_json(const std::string& id);
 
   PredictRequest parse_predict(const std::string& body) const;
@@ -96,17 +101,21 @@ class Workbench {
   // worker: the index of the queue worker running this (its own PNG context).
   std::shared_ptr<const Payload> figure(const FigureRequest& request, std::size_t worker);
 
-  // Starts the job for (metric, threshold, parameters) or returns the one already there.
-  nlohmann::json start_failures(const QueryParams& query);
+  // body: {metric?, threshold?, params?: {name: value}}. Starts the failure job for them as
+  // one task of the work queue (submit; a full queue is a 503) or returns the one already
+  // there.
+  using SubmitTask = std::function<bool(std::function<void(std::size_t worker)>)>;
+  nlohmann::json start_failures(const std::string& body, const SubmitTask& submit);
   nlohmann::json job(const std::string& id) const;
 
-  // Cancels the background jobs and waits for them.
+  // Cancels the failure jobs and waits for the ones running on a worker.
   void stop();
 
   bool has_model() const;
   std::size_t scene_count() const;
 
  private:
+  std::optional<nlohmann::json> scenes_page(const QueryParams& query, bool load);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,5 +1,7 @@
 #include "synth/scene_generator.h"
 
+#include "params/param_binding.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -9,38 +11,30 @@
 
 namespace prime::synth {
 
-std::vector<ParamSpec> SynthOptions::param_specs() {
-  const SynthOptions d;
-  return {
-      {"synth.position_sigma_m", d.position_sigma_m, 0.0, 0.5, 0.005, "m",
+namespace {
+const std::vector<ParamBinding<SynthOptions>>& synth_bindings() {
+  using S = SynthOptions;
+  static const std::vector<ParamBinding<S>> bindings = {
+      {"synth.position_sigma_m", &S::position_sigma_m, 0.0, 0.5, 0.005, "m",
        "standard deviation of the tracker's position jitter, per axis"},
-      {"synth.position_correlation", d.position_correlation, 0.0, 0.99, 0.01, "",
+      {"synth.position_correlation", &S::position_correlation, 0.0, 0.99, 0.01, "",
        "step-to-step correlation of the jitter (trackers smooth, so it is not white)"},
-      {"synth.heading_sigma_rad", d.heading_sigma_rad, 0.0, 0.5, 0.005, "rad", "heading noise (pedestrians 5x)"},
-      {"synth.velocity_sigma_mps", d.velocity_sigma_mps, 0.0, 2.0, 0.01, "m/s", "velocity noise, per axis"},
-      {"synth.drop_rate", d.drop_rate, 0.0, 0.5, 0.005, "",
+      {"synth.heading_sigma_rad", &S::heading_sigma_rad, 0.0, 0.5, 0.005, "rad", "heading noise (pedestrians 5x)"},
+      {"synth.velocity_sigma_mps", &S::velocity_sigma_mps, 0.0, 2.0, 0.01, "m/s", "velocity noise, per axis"},
+      {"synth.drop_rate", &S::drop_rate, 0.0, 0.5, 0.005, "",
        "chance that a detection of an unscored or fragment track is missing at a step"},
-      {"synth.defects", d.inject_defects ? 1.0 : 0.0, 0.0, 1.0, 1.0, "bool",
+      {"synth.defects", &S::inject_defects, 0.0, 1.0, 1.0, "bool",
        "inject tracker defects (id switches, position oscillation), listed in scene_meta.json"},
-      {"synth.background_vehicles", static_cast<double>(d.background_vehicles), 0.0, 20.0, 1.0, "count",
+      {"synth.background_vehicles", &S::background_vehicles, 0.0, 20.0, 1.0, "count",
        "typical number of vehicles besides the focal one"},
-      {"synth.pedestrians", static_cast<double>(d.pedestrians), 0.0, 10.0, 1.0, "count",
-       "most pedestrians per scene"},
+      {"synth.pedestrians", &S::pedestrians, 0.0, 10.0, 1.0, "count", "most pedestrians per scene"},
   };
+  return bindings;
 }
+}  // namespace
 
-SynthOptions SynthOptions::from(const ParamSet& params) {
-  SynthOptions o;
-  o.position_sigma_m = params.get("synth.position_sigma_m");
-  o.position_correlation = params.get("synth.position_correlation");
-  o.heading_sigma_rad = params.get("synth.heading_sigma_rad");
-  o.velocity_sigma_mps = params.get("synth.velocity_sigma_mps");
-  o.drop_rate = params.get("synth.drop_rate");
-  o.inject_defects = params.get_bool("synth.defects");
-  o.background_vehicles = static_cast<int>(std::lround(params.get("synth.background_vehicles")));
-  o.pedestrians = static_cast<int>(std::lround(params.get("synth.pedestrians")));
-  return o;
-}
+std::vector<ParamSpec> SynthOptions::param_specs() { return specs_of(synth_bindings()); }
+SynthOptions SynthOptions::from(const ParamSet& params) { return settings_from(params, synth_bindings()); }
 
 const std::vector<Maneuver>& focal_maneuvers(RoadType road) {
   using M = Maneuver;
@@ -136,7 +130,7 @@ class TrafficPlanner {
   }
 
   void add_background_vehicles() {
-    const int typical = options_.background_vehicles;
+    const int typical = static_cast<int>(options_.background_vehicles);
     const int count = typical <= 0 ? 0 : rng_.integer(std::max(1, typical - 1), typical + 2);
     for (int n = 0; n < count; ++n) {
       for (int attempt = 0; attempt < 15; ++attempt) {
@@ -149,8 +143,8 @@ class TrafficPlanner {
   }
 
   void add_pedestrians() {
-    if (net_.sidewalks.empty() || options_.pedestrians <= 0) return;
-    const int count = rng_.integer(0, options_.pedestrians);
+    if (net_.sidewalks.empty() || options_.pedestrians == 0) return;
+    const int count = rng_.integer(0, static_cast<int>(options_.pedestrians));
     for (int n = 0; n < count; ++n) {
       Polyline walk = rng_.pick(net_.sidewalks);
       if (rng_.chance(0.5)) std::reverse(walk.begin(), walk.end());

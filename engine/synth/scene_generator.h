@@ -27,10 +27,10 @@ struct SynthOptions {
   double velocity_sigma_mps = 0.05;
   double drop_rate = 0.02;             // per step, for unscored and fragment tracks
   bool inject_defects = true;          // id switches and position oscillation
-  int background_vehicles = 5;         // typical count; each scene varies around it
-  int pedestrians = 2;                 // at most
+  std::size_t background_vehicles = 5; // typical count; each scene varies around it
+  std::size_t pedestrians = 2;         // at most
 
-  static std::vector<ParamSpec> param_specs();  // "synth.*"
+  static std::vector<ParamSpec> param_specs();  // "synth.*", declared through ParamBinding
   static SynthOptions from(const ParamSet& params);
 };
 

@@ -189,16 +189,20 @@ namespace {
 
 const std::string kRegressor = std::string(PRIME_SOURCE_DIR) + "/samples/model/regressor.pt";
 
-TEST(PrimeCliEval, ExportedPredictionsScoreLikePrimeWhenImportedAndABadLineIsNamed) {
+TEST(PrimeCliEval, ExportedPredictionsScoreExactlyLikePrimeWhenImportedAndABadLineIsNamed) {
   const fs::path dir = scratch_dir("eval_exchange");
   const std::string file = (dir / "prime.jsonl").string();
   const std::string common = "eval --data " + kSamples + " --model " + kModel + " --limit 8 --baselines cv";
   const json written = run_json(common + " --export " + file + " --json");
   const json scored = run_json(common + " --import " + file + " --import-name other --json");
   EXPECT_EQ(scored["imported_missing"], 0);
-  // The exchange form keeps millimetres: the same numbers to within that.
-  for (const char* k : {"minADE6", "minFDE6", "MR6", "p_minFDE6", "minFDE1"})
-    EXPECT_NEAR(scored["methods"]["other"][k].get<double>(), written["methods"]["prime"][k].get<double>(), 2e-3) << k;
+  // The exchange form writes each double as the shortest decimal that reads back as the
+  // same double: import(export(x)) reproduces every metric and the curvature audit exactly.
+  const json& prime = written["methods"]["prime"];
+  ASSERT_EQ(prime.size(), 10u);
+  for (const auto& [k, v] : prime.items()) EXPECT_EQ(scored["methods"]["other"][k], v) << k;
+  for (const auto& [source, g] : written["by_source"].items())
+    EXPECT_EQ(scored["by_source"][source]["methods"]["other"], g["methods"]["prime"]) << source;
 
   std::string text = prime::testing::read_file(file);
   text.insert(text.find('\n') + 1, "{\"scene\": \"x\", \"trajectories\": 3}\n");

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -882,30 +881,6 @@ TEST(ParquetAv2, AdapterAcceptsOtherIntegerWidthsAndReportsGaps) {
     EXPECT_EQ(e.where(), "row 1234");
     EXPECT_NE(e.problem().find("velocity_x"), std::string::npos) << e.what();
   }
-}
-
-TEST(ParquetAv2, ReadTimingAgainstCsv) {
-  PRIME_REQUIRE_SHARED_DATA(data);
-  const std::string parquet_path = scenario_file(data, ".parquet").string();
-  const std::string csv_path = scenario_file(data, ".csv").string();
-  const auto median_ms = [](auto&& read) {
-    std::vector<double> times;
-    for (int i = 0; i < 15; ++i) {
-      const auto start = std::chrono::steady_clock::now();
-      const Av2ScenarioRows rows = read();
-      const auto stop = std::chrono::steady_clock::now();
-      EXPECT_EQ(rows.size(), 2434u);
-      times.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
-    }
-    std::sort(times.begin(), times.end());
-    return times[times.size() / 2];
-  };
-  const double parquet_ms = median_ms([&] { return read_av2_scenario_parquet(parquet_path); });
-  const double csv_ms = median_ms([&] { return read_av2_scenario_csv(csv_path); });
-  std::cout << "[ timing ] AV2 scenario (2434 rows): parquet " << parquet_ms << " ms, csv " << csv_ms
-            << " ms (median of 15)\n";
-  RecordProperty("parquet_ms", std::to_string(parquet_ms));
-  RecordProperty("csv_ms", std::to_string(csv_ms));
 }
 
 // ---------------------------------------------------------------------------------------

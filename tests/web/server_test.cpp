@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <map>
 #include <mutex>
 
 namespace {
@@ -69,6 +70,13 @@ TEST(WebApi, ParamsListEveryDeclaredTunable) {
     EXPECT_EQ(p["unit"], specs[i].unit);
     EXPECT_EQ(p["doc"], specs[i].doc);
   }
+  // Every group once, saying whether the page draws sliders for it: the constraints do, the
+  // network's architecture (fixed by the model file) does not.
+  std::map<std::string, json> groups;
+  for (const json& g : body["groups"]) EXPECT_TRUE(groups.emplace(g["name"], g).second) << g;
+  for (const json& p : body["params"]) EXPECT_TRUE(groups.count(p["group"])) << p["group"];
+  EXPECT_TRUE(groups.at("constraints")["sliders"].get<bool>());
+  EXPECT_FALSE(groups.at("model")["sliders"].get<bool>());
 }
 
 TEST(WebApi, ScenesPageAndFilter) {
@@ -252,13 +260,16 @@ TEST(WebApi, FiguresAsSvgAndPng) {
 
 TEST(WebApi, FailureJobRunsInTheBackgroundAndSortsWorstFirst) {
   TestServer server;
-  expect_json_error(server.get("/api/failures?metric=minFDE6&threshold=2"), 409, "metric");
-  expect_json_error(server.get("/api/failures?metric=bogus"), 400, "metric");
-  expect_json_error(server.get("/api/failures?metric=oracleFDE&threshold=-1"), 400, "threshold");
-  const Reply started = server.get("/api/failures?metric=oracleFDE&threshold=0.5");
+  // Starting work is a POST; a GET is no route.
+  EXPECT_EQ(server.get("/api/failures?metric=oracleFDE").status, 404);
+  expect_json_error(server.post_json("/api/failures", {{"metric", "minFDE6"}, {"threshold", 2}}), 409, "metric");
+  expect_json_error(server.post_json("/api/failures", {{"metric", "bogus"}}), 400, "metric");
+  expect_json_error(server.post_json("/api/failures", {{"metric", "oracleFDE"}, {"threshold", -1}}), 400, "threshold");
+  expect_json_error(server.post_json("/api/failures", {{"metric", "oracleFDE"}, {"params", {{"nope", 1}}}}), 400, "params.nope");
+  const Reply started = server.post_json("/api/failures", {{"metric", "oracleFDE"}, {"threshold", 0.5}});
   ASSERT_EQ(started.status, 202) << started.body;
   const std::string job = started.json()["job"];
-  const Reply reused = server.get("/api/failures?metric=oracleFDE&threshold=0.5");
+  const Reply reused = server.post_json("/api/failures", {{"metric", "oracleFDE"}, {"threshold", 0.5}});
   ASSERT_EQ(reused.status, 200);
   EXPECT_EQ(reused.json()["job"], job);
   EXPECT_TRUE(reused.json()["reused"].get<bool>());
@@ -287,9 +298,14 @@ struct Gate {
   std::mutex mutex;
   std::condition_variable changed;
   int entered = 0;
-  bool open = false;
+  bool closed = false, open = false;
+  void close() {
+    std::lock_guard lock(mutex);
+    closed = true;
+  }
   void pass() {
     std::unique_lock lock(mutex);
+    if (!closed) return;
     ++entered;
     changed.notify_all();
     changed.wait(lock, [&] { return open; });
@@ -312,7 +328,11 @@ TEST(WebApi, FullQueueAnswers503WithRetryAfter) {
   options.queue = 1;
   options.before_work = [&gate] { gate.pass(); };
   TestServer server(options);
+  // Listing scenes loads them on a worker, before the gate closes; listed once, a page is
+  // answered from the HTTP thread.
   const std::string id = first_scene_id(server);
+  ASSERT_EQ(server.get("/api/scenes?limit=2").status, 200);
+  gate.close();
   // Distinct parameters, so no answer comes from the result cache.
   auto predict = [&](double curvature) {
     return server.post_json("/api/predict", {{"scene", id}, {"states", "none"},
