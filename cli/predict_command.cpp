@@ -63,7 +63,7 @@ int predict(const ParsedArgs& args) {
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
-      choose_sample(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
   const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
   if (set.feasible.empty())
     throw std::runtime_error("no feasible candidate for target " + sample.target_id + ": " +
@@ -86,7 +86,8 @@ std::vector<CommandSpec> predict_commands() {
                         {"t0", "STEP", "current step index (default: the sample's)"},
                         {"model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"},
                         {"k", "N", "trajectories returned (predict.k, default 6)"},
-                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"}}),
+                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
+                        {"json", "", "print one JSON document (what predict always prints; accepted like every report command's)"}}),
            predict}};
 }
 

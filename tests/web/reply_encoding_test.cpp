@@ -108,11 +108,12 @@ TEST(ReplyEncoding, StaticFilesAndSmallRepliesStayCorrect) {
   const std::string encoding = page->get_header_value("Content-Encoding");
   const std::string js = encoding == "br" ? unbrotli(page->body) : page->body;
   EXPECT_NE(js.find("import"), std::string::npos);
-  // A tiny JSON reply is not worth a coding.
-  const auto health = client.Get("/api/health", {{"Accept-Encoding", "br"}});
-  ASSERT_TRUE(health);
-  EXPECT_TRUE(health->get_header_value("Content-Encoding").empty());
-  EXPECT_EQ(nlohmann::json::parse(health->body)["status"], "ok");
+  // A tiny JSON reply (an error, ~70 bytes) is not worth a coding.
+  const auto missing = client.Get("/api/no-such-route", {{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_TRUE(missing->get_header_value("Content-Encoding").empty());
+  EXPECT_EQ(nlohmann::json::parse(missing->body)["status"], 404);
 }
 
 }  // namespace
