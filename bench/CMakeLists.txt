@@ -18,3 +18,7 @@ target_link_libraries(render_bench PRIVATE prime_figures benchmark::benchmark)
 add_executable(web_bench web_bench.cpp)
 target_link_libraries(web_bench PRIVATE prime_web PkgConfig::HTTPLIB nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(web_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(commonroad_bench commonroad_bench.cpp)
+target_link_libraries(commonroad_bench PRIVATE prime_io benchmark::benchmark)
+target_compile_definitions(commonroad_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,7 +20,7 @@ target_link_libraries(prime_engine PUBLIC Eigen3::Eigen)
 
 file(GLOB_RECURSE PRIME_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(prime_io STATIC ${PRIME_IO_SOURCES})
-target_link_libraries(prime_io PUBLIC prime_engine PRIVATE nlohmann_json::nlohmann_json PkgConfig::SNAPPY)
+target_link_libraries(prime_io PUBLIC prime_engine pugixml::pugixml PRIVATE nlohmann_json::nlohmann_json PkgConfig::SNAPPY PkgConfig::GEOGRAPHICLIB)
 if(ZSTD_FOUND)
   target_link_libraries(prime_io PRIVATE PkgConfig::ZSTD)
   target_compile_definitions(prime_io PRIVATE PRIME_HAVE_ZSTD=1)

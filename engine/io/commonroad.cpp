@@ -2,7 +2,7 @@
 
 #include "map/topology.h"
 
-#include "io/xml.h"
+#include "io/xml_document.h"
 
 #include <algorithm>
 #include <charconv>
@@ -23,20 +23,6 @@ namespace {
 // Bounds the memory a corrupt time stamp can ask for: every track is an array over the
 // whole time line. Real scenarios have a few hundred steps.
 constexpr std::int64_t kMaxTimeStep = 100'000;
-
-std::string_view trimmed(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t\r\n");
-  return s.substr(first, last - first + 1);
-}
-
-// How errors and warnings name an element: `<lanelet id="5"> at line 40`.
-std::string describe(const XmlElement& e) {
-  std::string out = "<" + e.name;
-  if (const auto id = e.attribute("id")) out += " id=\"" + std::string(*id) + "\"";
-  return out + "> at line " + std::to_string(e.line);
-}
 
 // One reader's context: the file name for errors and the warnings collected so far.
 class CommonRoadReader {
@@ -62,17 +48,17 @@ class CommonRoadReader {
     std::vector<ObstacleState> states;  // initial state first
   };
 
-  [[noreturn]] void fail(const XmlElement& at, const std::string& expected) const {
-    throw ReadError(path_, describe(at), expected);
+  [[noreturn]] void fail(pugi::xml_node at, const std::string& expected) const {
+    throw ReadError(path_, doc_->describe(at), expected);
   }
 
-  const XmlElement& require_child(const XmlElement& parent, std::string_view name) const {
-    if (const XmlElement* c = parent.child(name)) return *c;
+  pugi::xml_node require_child(pugi::xml_node parent, const char* name) const {
+    if (pugi::xml_node c = parent.child(name)) return c;
     fail(parent, "expected a <" + std::string(name) + "> element");
   }
 
-  double number(const XmlElement& e) const {
-    const std::string_view s = trimmed(e.text);
+  double number(pugi::xml_node e) const {
+    const std::string_view s = trimmed_text(e);
     double v = 0.0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
@@ -80,8 +66,8 @@ class CommonRoadReader {
     return v;
   }
 
-  std::int64_t integer_text(const XmlElement& e) const {
-    const std::string_view s = trimmed(e.text);
+  std::int64_t integer_text(pugi::xml_node e) const {
+    const std::string_view s = trimmed_text(e);
     std::int64_t v = 0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (s.empty() || ec != std::errc() || end != s.data() + s.size())
@@ -89,8 +75,8 @@ class CommonRoadReader {
     return v;
   }
 
-  std::int64_t integer_attribute(const XmlElement& e, std::string_view name) const {
-    const auto value = e.attribute(name);
+  std::int64_t integer_attribute(pugi::xml_node e, const char* name) const {
+    const auto value = attribute(e, name);
     if (!value) fail(e, "expected an integer " + std::string(name) + " attribute, found none");
     const std::string_view s = trimmed(*value);
     std::int64_t v = 0;
@@ -102,28 +88,29 @@ class CommonRoadReader {
   }
 
   // The <exact> value of a state variable (<orientation>, <velocity>, <time>...).
-  const XmlElement& exact_of(const XmlElement& variable) const {
-    if (const XmlElement* exact = variable.child("exact")) return *exact;
+  pugi::xml_node exact_of(pugi::xml_node variable) const {
+    if (pugi::xml_node exact = variable.child("exact")) return exact;
     fail(variable, "expected an <exact> value (intervals are not supported in obstacle states)");
   }
 
-  void read_header(const XmlElement& root, Scene& scene);
-  Polyline read_bound(const XmlElement& lanelet, std::string_view bound_name) const;
-  LaneSegment read_lanelet(const XmlElement& lanelet);
-  std::unordered_set<LaneId> intersection_lanelets(const XmlElement& root,
+  void read_header(pugi::xml_node root, Scene& scene);
+  Polyline read_bound(pugi::xml_node lanelet, const char* bound_name) const;
+  LaneSegment read_lanelet(pugi::xml_node lanelet);
+  std::unordered_set<LaneId> intersection_lanelets(pugi::xml_node root,
                                                    const std::unordered_set<LaneId>& known);
   void repair_topology(std::vector<LaneSegment>& lanes,
-                       const std::vector<const XmlElement*>& sources);
-  ObstacleState read_state(const XmlElement& state) const;
-  Obstacle read_obstacle(const XmlElement& element, bool is_static);
+                       const std::vector<pugi::xml_node>& sources);
+  ObstacleState read_state(pugi::xml_node state) const;
+  Obstacle read_obstacle(pugi::xml_node element, bool is_static);
   void build_tracks(std::vector<Obstacle>& obstacles, Scene& scene) const;
 
   const std::string& path_;
+  const XmlDocument* doc_ = nullptr;  // the document being read
   std::vector<std::string> warnings_;
 };
 
-void CommonRoadReader::read_header(const XmlElement& root, Scene& scene) {
-  const auto dt_text = root.attribute("timeStepSize");
+void CommonRoadReader::read_header(pugi::xml_node root, Scene& scene) {
+  const auto dt_text = attribute(root, "timeStepSize");
   if (!dt_text) fail(root, "expected attribute timeStepSize (seconds per time step)");
   const std::string_view s = trimmed(*dt_text);
   double dt = 0.0;
@@ -134,51 +121,52 @@ void CommonRoadReader::read_header(const XmlElement& root, Scene& scene) {
                    std::string(*dt_text) + "'");
   scene.dt = dt;
 
-  const auto benchmark = root.attribute("benchmarkID");
+  const auto benchmark = attribute(root, "benchmarkID");
   scene.id = benchmark && !trimmed(*benchmark).empty()
                  ? std::string(trimmed(*benchmark))
                  : std::filesystem::path(path_).stem().string();
   scene.metadata["benchmark_id"] = scene.id;
 
-  const auto version = root.attribute("commonRoadVersion");
+  const auto version = attribute(root, "commonRoadVersion");
   if (version) scene.metadata["commonroad_version"] = std::string(*version);
   if (!version || (*version != "2020a" && *version != "2018b"))
-    warnings_.push_back(path_ + ": " + describe(root) + ": commonRoadVersion is " +
+    warnings_.push_back(path_ + ": " + doc_->describe(root) + ": commonRoadVersion is " +
                         (version ? "'" + std::string(*version) + "'" : "missing") +
                         "; read as 2020a/2018b");
 
-  for (const auto& [attribute, key] :
+  for (const auto& [name, key] :
        {std::pair{"author", "author"}, std::pair{"affiliation", "affiliation"},
         std::pair{"source", "source"}, std::pair{"date", "date"}, std::pair{"tags", "tags"}}) {
-    if (const auto value = root.attribute(attribute)) scene.metadata[key] = std::string(*value);
+    if (const auto value = attribute(root, name)) scene.metadata[key] = std::string(*value);
   }
   // 2020a moved 2018b's tags attribute into <scenarioTags>: one empty element per tag.
-  if (const XmlElement* tags = root.child("scenarioTags")) {
+  if (pugi::xml_node tags = root.child("scenarioTags")) {
     std::string joined;
-    for (const XmlElement& tag : tags->children) joined += (joined.empty() ? "" : " ") + tag.name;
+    for (pugi::xml_node tag : tags.children())
+      if (tag.type() == pugi::node_element) joined += (joined.empty() ? "" : " ") + std::string(tag.name());
     scene.metadata["tags"] = joined;
   }
-  if (const XmlElement* location = root.child("location")) {
+  if (pugi::xml_node location = root.child("location")) {
     for (const auto& [element, key] : {std::pair{"geoNameId", "location_geo_name_id"},
                                        std::pair{"gpsLatitude", "location_gps_latitude"},
                                        std::pair{"gpsLongitude", "location_gps_longitude"}}) {
-      if (const XmlElement* e = location->child(element))
-        scene.metadata[key] = std::string(trimmed(e->text));
+      if (pugi::xml_node e = location.child(element))
+        scene.metadata[key] = std::string(trimmed_text(e));
     }
   }
 }
 
-Polyline CommonRoadReader::read_bound(const XmlElement& lanelet,
-                                      std::string_view bound_name) const {
-  const XmlElement& bound = require_child(lanelet, bound_name);
+Polyline CommonRoadReader::read_bound(pugi::xml_node lanelet,
+                                      const char* bound_name) const {
+  pugi::xml_node bound = require_child(lanelet, bound_name);
   Polyline line;
-  for (const XmlElement& point : bound.children) {
-    if (point.name != "point") continue;
+  for (pugi::xml_node point : bound.children()) {
+    if (std::string_view(point.name()) != "point") continue;
     line.emplace_back(number(require_child(point, "x")), number(require_child(point, "y")));
   }
   if (line.size() < 2)
     fail(bound, "expected at least 2 <point> elements in the " + std::string(bound_name) +
-                    " of " + describe(lanelet) + ", found " + std::to_string(line.size()));
+                    " of " + doc_->describe(lanelet) + ", found " + std::to_string(line.size()));
   return line;
 }
 
@@ -208,7 +196,7 @@ LaneType lane_type_from_labels(const std::vector<std::string_view>& labels) {
   return LaneType::Vehicle;
 }
 
-LaneSegment CommonRoadReader::read_lanelet(const XmlElement& lanelet) {
+LaneSegment CommonRoadReader::read_lanelet(pugi::xml_node lanelet) {
   LaneSegment lane;
   lane.id = integer_attribute(lanelet, "id");
   lane.left_boundary = read_bound(lanelet, "leftBound");
@@ -217,15 +205,15 @@ LaneSegment CommonRoadReader::read_lanelet(const XmlElement& lanelet) {
   lane.centerline_from_boundaries = true;
 
   std::vector<std::string_view> type_labels;
-  for (const XmlElement& c : lanelet.children) {
-    if (c.name == "predecessor") {
+  for (pugi::xml_node c : lanelet.children()) {
+    if (std::string_view(c.name()) == "predecessor") {
       lane.predecessors.push_back(integer_attribute(c, "ref"));
-    } else if (c.name == "successor") {
+    } else if (std::string_view(c.name()) == "successor") {
       lane.successors.push_back(integer_attribute(c, "ref"));
-    } else if (c.name == "adjacentLeft" || c.name == "adjacentRight") {
+    } else if (std::string_view(c.name()) == "adjacentLeft" || std::string_view(c.name()) == "adjacentRight") {
       LaneNeighbour neighbour;
       neighbour.id = integer_attribute(c, "ref");
-      const auto dir = c.attribute("drivingDir");
+      const auto dir = attribute(c, "drivingDir");
       if (!dir) {
         neighbour.direction = DrivingDirection::Unknown;
       } else if (*dir == "same") {
@@ -236,11 +224,11 @@ LaneSegment CommonRoadReader::read_lanelet(const XmlElement& lanelet) {
         fail(c, "expected drivingDir \"same\" or \"opposite\", found \"" + std::string(*dir) +
                     "\"");
       }
-      auto& slot = c.name == "adjacentLeft" ? lane.left_neighbour : lane.right_neighbour;
-      if (slot) fail(c, "expected at most one <" + c.name + "> in " + describe(lanelet));
+      auto& slot = std::string_view(c.name()) == "adjacentLeft" ? lane.left_neighbour : lane.right_neighbour;
+      if (slot) fail(c, "expected at most one <" + std::string(c.name()) + "> in " + doc_->describe(lanelet));
       slot = neighbour;
-    } else if (c.name == "laneletType") {
-      type_labels.push_back(trimmed(c.text));
+    } else if (std::string_view(c.name()) == "laneletType") {
+      type_labels.push_back(trimmed_text(c));
     }
   }
   lane.type = lane_type_from_labels(type_labels);
@@ -251,28 +239,28 @@ LaneSegment CommonRoadReader::read_lanelet(const XmlElement& lanelet) {
 
 // Lanelets inside an intersection: the successors of its incomings and its crossings.
 std::unordered_set<LaneId> CommonRoadReader::intersection_lanelets(
-    const XmlElement& root, const std::unordered_set<LaneId>& known) {
+    pugi::xml_node root, const std::unordered_set<LaneId>& known) {
   std::unordered_set<LaneId> inside;
-  const auto take = [&](const XmlElement& ref_element) {
+  const auto take = [&](pugi::xml_node ref_element) {
     const LaneId id = integer_attribute(ref_element, "ref");
     if (known.count(id)) {
       inside.insert(id);
     } else {
-      warnings_.push_back(path_ + ": " + describe(ref_element) + ": lanelet " +
+      warnings_.push_back(path_ + ": " + doc_->describe(ref_element) + ": lanelet " +
                           std::to_string(id) + " is not in this file; reference ignored");
     }
   };
-  for (const XmlElement& intersection : root.children) {
-    if (intersection.name != "intersection") continue;
-    for (const XmlElement& part : intersection.children) {
-      if (part.name == "incoming") {
-        for (const XmlElement& c : part.children)
-          if (c.name == "successorsLeft" || c.name == "successorsRight" ||
-              c.name == "successorsStraight")
+  for (pugi::xml_node intersection : root.children()) {
+    if (std::string_view(intersection.name()) != "intersection") continue;
+    for (pugi::xml_node part : intersection.children()) {
+      if (std::string_view(part.name()) == "incoming") {
+        for (pugi::xml_node c : part.children())
+          if (std::string_view(c.name()) == "successorsLeft" || std::string_view(c.name()) == "successorsRight" ||
+              std::string_view(c.name()) == "successorsStraight")
             take(c);
-      } else if (part.name == "crossing") {
-        for (const XmlElement& c : part.children)
-          if (c.attribute("ref")) take(c);
+      } else if (std::string_view(part.name()) == "crossing") {
+        for (pugi::xml_node c : part.children())
+          if (attribute(c, "ref")) take(c);
       }
     }
   }
@@ -280,14 +268,14 @@ std::unordered_set<LaneId> CommonRoadReader::intersection_lanelets(
 }
 
 void CommonRoadReader::repair_topology(std::vector<LaneSegment>& lanes,
-                                       const std::vector<const XmlElement*>& sources) {
+                                       const std::vector<pugi::xml_node>& sources) {
   const TopologyRepair repair = prime::repair_topology(lanes);
   for (const DroppedReference& d : repair.dropped) {
     // Name the XML element the reference came from.
     const std::string element = d.relation == "left neighbour"    ? "adjacentLeft"
                                 : d.relation == "right neighbour" ? "adjacentRight"
                                                                   : d.relation;
-    warnings_.push_back(path_ + ": " + describe(*sources[d.lane_index]) + ": " + element + " " +
+    warnings_.push_back(path_ + ": " + doc_->describe(sources[d.lane_index]) + ": " + element + " " +
                         std::to_string(d.missing) + " is not a lanelet in this file; reference dropped");
   }
   if (repair.links_completed > 0)
@@ -297,63 +285,63 @@ void CommonRoadReader::repair_topology(std::vector<LaneSegment>& lanes,
                         " (a lanelet listed another whose own list lacked the reverse link)");
 }
 
-CommonRoadReader::ObstacleState CommonRoadReader::read_state(const XmlElement& state) const {
+CommonRoadReader::ObstacleState CommonRoadReader::read_state(pugi::xml_node state) const {
   ObstacleState out;
-  const XmlElement& position = require_child(state, "position");
-  const XmlElement* point = position.child("point");
+  pugi::xml_node position = require_child(state, "position");
+  pugi::xml_node point = position.child("point");
   if (!point)
     fail(position, "expected a <point> position (shapes, lanelets and intervals are not "
                    "supported in obstacle states)");
-  out.position = Vec2(number(require_child(*point, "x")), number(require_child(*point, "y")));
+  out.position = Vec2(number(require_child(point, "x")), number(require_child(point, "y")));
 
-  const XmlElement& time = exact_of(require_child(state, "time"));
+  pugi::xml_node time = exact_of(require_child(state, "time"));
   out.step = integer_text(time);
   if (out.step < 0) fail(time, "expected a time step >= 0, found " + std::to_string(out.step));
   if (out.step > kMaxTimeStep)
     fail(time, "expected a time step <= " + std::to_string(kMaxTimeStep) + ", found " +
                    std::to_string(out.step));
 
-  if (const XmlElement* orientation = state.child("orientation"))
-    out.heading = number(exact_of(*orientation));
-  if (const XmlElement* velocity = state.child("velocity")) out.speed = number(exact_of(*velocity));
+  if (pugi::xml_node orientation = state.child("orientation"))
+    out.heading = number(exact_of(orientation));
+  if (pugi::xml_node velocity = state.child("velocity")) out.speed = number(exact_of(velocity));
   return out;
 }
 
-CommonRoadReader::Obstacle CommonRoadReader::read_obstacle(const XmlElement& element,
+CommonRoadReader::Obstacle CommonRoadReader::read_obstacle(pugi::xml_node element,
                                                            bool is_static) {
   Obstacle obstacle;
   obstacle.id = std::to_string(integer_attribute(element, "id"));
   obstacle.is_static = is_static;
-  obstacle.category = std::string(trimmed(require_child(element, "type").text));
+  obstacle.category = std::string(trimmed_text(require_child(element, "type")));
   obstacle.type = is_static ? AgentType::Static : commonroad_agent_type(obstacle.category);
 
-  if (const XmlElement* shape = element.child("shape")) {
-    if (const XmlElement* rectangle = shape->child("rectangle")) {
-      obstacle.size = AgentSize{number(require_child(*rectangle, "length")),
-                                number(require_child(*rectangle, "width"))};
-    } else if (const XmlElement* circle = shape->child("circle")) {
-      const double diameter = 2.0 * number(require_child(*circle, "radius"));
+  if (pugi::xml_node shape = element.child("shape")) {
+    if (pugi::xml_node rectangle = shape.child("rectangle")) {
+      obstacle.size = AgentSize{number(require_child(rectangle, "length")),
+                                number(require_child(rectangle, "width"))};
+    } else if (pugi::xml_node circle = shape.child("circle")) {
+      const double diameter = 2.0 * number(require_child(circle, "radius"));
       obstacle.size = AgentSize{diameter, diameter};
     }
   }
 
   obstacle.states.push_back(read_state(require_child(element, "initialState")));
   std::unordered_map<std::int64_t, std::size_t> line_of_step{
-      {obstacle.states.front().step, require_child(element, "initialState").line}};
-  if (const XmlElement* trajectory = element.child("trajectory")) {
-    for (const XmlElement& state : trajectory->children) {
-      if (state.name != "state") continue;
+      {obstacle.states.front().step, doc_->line_of(require_child(element, "initialState"))}};
+  if (pugi::xml_node trajectory = element.child("trajectory")) {
+    for (pugi::xml_node state : trajectory.children()) {
+      if (std::string_view(state.name()) != "state") continue;
       obstacle.states.push_back(read_state(state));
       const std::int64_t step = obstacle.states.back().step;
-      const auto [it, inserted] = line_of_step.emplace(step, state.line);
+      const auto [it, inserted] = line_of_step.emplace(step, doc_->line_of(state));
       if (!inserted)
         fail(state, "expected each time step once per obstacle, found step " +
-                        std::to_string(step) + " again in " + describe(element) +
+                        std::to_string(step) + " again in " + doc_->describe(element) +
                         " (first at line " + std::to_string(it->second) + ")");
     }
   }
   if (element.child("occupancySet"))
-    warnings_.push_back(path_ + ": " + describe(element) +
+    warnings_.push_back(path_ + ": " + doc_->describe(element) +
                         ": predicted <occupancySet> ignored; only recorded states are read");
   return obstacle;
 }
@@ -400,45 +388,47 @@ void CommonRoadReader::build_tracks(std::vector<Obstacle>& obstacles, Scene& sce
 }
 
 Scene CommonRoadReader::read(std::string_view text) {
-  const XmlElement root = parse_xml(path_, text);
-  if (root.name != "commonRoad")
-    throw ReadError(path_, "line " + std::to_string(root.line),
-                    "expected root element <commonRoad>, found <" + root.name + ">");
+  const XmlDocument document(path_, text);
+  doc_ = &document;
+  const pugi::xml_node root = document.root();
+  if (std::string_view(root.name()) != "commonRoad")
+    throw ReadError(path_, "line " + std::to_string(doc_->line_of(root)),
+                    "expected root element <commonRoad>, found <" + std::string(root.name()) + ">");
 
   Scene scene;
   scene.source = {SourceFormat::CommonRoad, path_};
   read_header(root, scene);
 
   std::vector<LaneSegment> lanes;
-  std::vector<const XmlElement*> lane_sources;
+  std::vector<pugi::xml_node> lane_sources;
   std::unordered_map<LaneId, std::size_t> line_of_lanelet;
   std::vector<Obstacle> obstacles;
   std::unordered_map<std::string, std::size_t> line_of_obstacle;
-  for (const XmlElement& e : root.children) {
-    if (e.name == "lanelet") {
+  for (pugi::xml_node e : root.children()) {
+    if (std::string_view(e.name()) == "lanelet") {
       lanes.push_back(read_lanelet(e));
-      lane_sources.push_back(&e);
-      const auto [it, inserted] = line_of_lanelet.emplace(lanes.back().id, e.line);
+      lane_sources.push_back(e);
+      const auto [it, inserted] = line_of_lanelet.emplace(lanes.back().id, doc_->line_of(e));
       if (!inserted)
         fail(e, "expected a unique lanelet id, found " + std::to_string(lanes.back().id) +
                     " again (first at line " + std::to_string(it->second) + ")");
       continue;
     }
     std::optional<bool> is_static;
-    if (e.name == "dynamicObstacle") {
+    if (std::string_view(e.name()) == "dynamicObstacle") {
       is_static = false;
-    } else if (e.name == "staticObstacle") {
+    } else if (std::string_view(e.name()) == "staticObstacle") {
       is_static = true;
-    } else if (e.name == "obstacle") {  // 2018b: the role says which kind
-      const XmlElement& role = require_child(e, "role");
-      const std::string_view r = trimmed(role.text);
+    } else if (std::string_view(e.name()) == "obstacle") {  // 2018b: the role says which kind
+      pugi::xml_node role = require_child(e, "role");
+      const std::string_view r = trimmed_text(role);
       if (r != "dynamic" && r != "static")
         fail(role, "expected role dynamic or static, found '" + std::string(r) + "'");
       is_static = r == "static";
     }
     if (!is_static) continue;
     obstacles.push_back(read_obstacle(e, *is_static));
-    const auto [it, inserted] = line_of_obstacle.emplace(obstacles.back().id, e.line);
+    const auto [it, inserted] = line_of_obstacle.emplace(obstacles.back().id, doc_->line_of(e));
     if (!inserted)
       fail(e, "expected a unique obstacle id, found " + obstacles.back().id +
                   " again (first at line " + std::to_string(it->second) + ")");

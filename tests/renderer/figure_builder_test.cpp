@@ -1,6 +1,6 @@
 #include "engine/generator/test_scenes.h"
 #include "io/dataset.h"
-#include "io/xml.h"
+#include "support/xml_tree.h"
 #include "params/catalog.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_decode.h"
@@ -103,7 +103,7 @@ TEST(FigureBuilder, CandidateLayersCarryTheirData) {
     EXPECT_LT(p.x, 800.0);
   }
   const std::string svg = render::render_svg(figure);
-  const io::XmlElement root = io::parse_xml("f.svg", svg);
+  const prime::testing::XmlElement root = prime::testing::parse_xml("f.svg", svg);
   std::size_t candidates = 0;
   for (const auto* g : root.children_named("g"))
     if (g->attribute("data-layer") == "candidates")
@@ -171,7 +171,7 @@ TEST(FigureBuilder, RealSceneRendersEveryLayer) {
     const render::PixelPoint p = figure.view.to_pixel({at.x(), at.y()});
     EXPECT_TRUE(is_yellow(img.at(static_cast<int>(p.x), static_cast<int>(p.y)))) << scene.id;
     const std::string svg = render::render_svg(figure);
-    EXPECT_NO_THROW(io::parse_xml(scene.id + ".svg", svg));
+    EXPECT_NO_THROW(prime::testing::parse_xml(scene.id + ".svg", svg));
     prime::testing::write_file(prime::testing::scratch_dir("render-real") / "figure.svg", svg);
     return;  // one real scene is enough
   }

@@ -1,4 +1,4 @@
-#include "io/xml.h"
+#include "support/xml_tree.h"
 #include "renderer/svg.h"
 
 #include <gtest/gtest.h>
@@ -52,7 +52,7 @@ Figure sample_figure() {
   return f;
 }
 
-const io::XmlElement* group(const io::XmlElement& root, std::string_view layer) {
+const prime::testing::XmlElement* group(const prime::testing::XmlElement& root, std::string_view layer) {
   for (const auto& g : root.children_named("g"))
     if (g->attribute("data-layer") == layer) return g;
   return nullptr;
@@ -61,16 +61,16 @@ const io::XmlElement* group(const io::XmlElement& root, std::string_view layer) 
 TEST(Svg, IsWellFormedWithOneElementPerPrimitive) {
   const Figure f = sample_figure();
   const std::string svg = render_svg(f);
-  const io::XmlElement root = io::parse_xml("figure.svg", svg);
+  const prime::testing::XmlElement root = prime::testing::parse_xml("figure.svg", svg);
   EXPECT_EQ(root.name, "svg");
   EXPECT_EQ(root.attribute("width"), "400");
   EXPECT_EQ(root.attribute("viewBox"), "0 0 400 300");
   for (const auto& layer : f.layers) {
-    const io::XmlElement* g = group(root, layer.name);
+    const prime::testing::XmlElement* g = group(root, layer.name);
     ASSERT_NE(g, nullptr) << layer.name;
     EXPECT_EQ(g->children.size(), layer.primitives.size()) << layer.name;
   }
-  const io::XmlElement* marks = group(root, "marks");
+  const prime::testing::XmlElement* marks = group(root, "marks");
   ASSERT_NE(marks, nullptr);
   std::vector<std::string> names;
   for (const auto& c : marks->children) names.push_back(c.name);
@@ -78,7 +78,7 @@ TEST(Svg, IsWellFormedWithOneElementPerPrimitive) {
   EXPECT_EQ(marks->children[4].text, "speed < 3 & \"fast\"");
   for (const auto& c : marks->children) EXPECT_TRUE(c.attribute("data-kind")) << c.name;
 
-  const io::XmlElement& polyline = group(root, "lines")->children.at(0);
+  const prime::testing::XmlElement& polyline = group(root, "lines")->children.at(0);
   EXPECT_EQ(polyline.name, "polyline");
   EXPECT_EQ(polyline.attribute("data-kind"), "candidate");
   EXPECT_EQ(polyline.attribute("data-candidate"), "7");
@@ -91,11 +91,11 @@ TEST(Svg, IsWellFormedWithOneElementPerPrimitive) {
   EXPECT_EQ(polyline.attribute("stroke"), "#2ca02c");
   EXPECT_EQ(group(root, "map")->children.at(0).attribute("data-reason"), "a \"quoted\" <value> & more");
 
-  const io::XmlElement* legend = group(root, "legend");
+  const prime::testing::XmlElement* legend = group(root, "legend");
   ASSERT_NE(legend, nullptr);
   EXPECT_EQ(legend->children.size(), 1u + 2u * 3u);  // box, then swatch and label per entry
   ASSERT_NE(group(root, "scale-bar"), nullptr);
-  const io::XmlElement* title = group(root, "title");
+  const prime::testing::XmlElement* title = group(root, "title");
   ASSERT_NE(title, nullptr);
   EXPECT_EQ(title->children.at(1).text, "scene <1>");
 }
@@ -106,8 +106,8 @@ TEST(Svg, CoordinatesFollowTheSharedMapping) {
   Marker m;
   m.at = {-25, 15};  // the top-left corner
   f.layer("m").primitives.push_back(m);
-  const io::XmlElement root = io::parse_xml("f.svg", render_svg(f));
-  const io::XmlElement& circle = group(root, "m")->children.at(0);
+  const prime::testing::XmlElement root = prime::testing::parse_xml("f.svg", render_svg(f));
+  const prime::testing::XmlElement& circle = group(root, "m")->children.at(0);
   EXPECT_EQ(circle.attribute("cx"), "0");
   EXPECT_EQ(circle.attribute("cy"), "0");
   EXPECT_EQ(f.view.to_pixel(m.at).x, 0.0);
@@ -123,13 +123,13 @@ TEST(Svg, ControlCharactersAreKeptOutOfTheDocument) {
   TextLabel t;
   t.text = std::string("bell\x07here");
   f.layer("t").primitives.push_back(t);
-  EXPECT_NO_THROW(io::parse_xml("f.svg", render_svg(f)));
+  EXPECT_NO_THROW(prime::testing::parse_xml("f.svg", render_svg(f)));
   EXPECT_EQ(render_svg(f).find('\x07'), std::string::npos);
 }
 
 TEST(Svg, GridNestsOneSvgPerTile) {
   std::vector<Figure> tiles(3, sample_figure());
-  const io::XmlElement root = io::parse_xml("grid.svg", render_svg_grid(tiles, 2));
+  const prime::testing::XmlElement root = prime::testing::parse_xml("grid.svg", render_svg_grid(tiles, 2));
   EXPECT_EQ(root.attribute("width"), "800");
   EXPECT_EQ(root.attribute("height"), "600");
   const auto nested = root.children_named("svg");
