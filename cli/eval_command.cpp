@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "evaluation.h"
 #include "io/av2_submission.h"
+#include "scene/resample.h"
 #include "model_args.h"
 #include "param_args.h"
 #include "shard_files.h"
@@ -89,7 +90,14 @@ int eval(const ParsedArgs& args) {
   const EvalSettings settings = EvalSettings::from(params);
   std::ofstream per_sample = open_output(args.get("per-sample"));
   std::ofstream exported = open_output(args.get("export"));
-  std::vector<io::SubmissionForecast> submission;  // written at the end, when --submission
+  std::vector<io::AgentForecast> submission;  // written at the end, when --submission
+  const io::SubmissionForm submission_form =
+      args.has("submission-multi-agent") ? io::SubmissionForm::MultiAgent : io::SubmissionForm::SingleAgent;
+  if (args.has("submission") &&
+      std::llround(settings.samples.future_s / kBenchmarkStep) != static_cast<long long>(io::kAv2ChallengeHorizon))
+    throw UsageError("--submission: the Argoverse 2 challenge scores " + std::to_string(io::kAv2ChallengeHorizon) +
+                     " future steps (6 s at 10 Hz), this run predicts " + std::to_string(settings.samples.future_s) +
+                     " s: run with --setting av2");
   std::set<std::string> submitted;                 // scene/target pairs in it
   std::map<std::string, Forecast> imported;
   std::optional<NearestNeighbourLibrary> nn;
@@ -131,7 +139,8 @@ int eval(const ParsedArgs& args) {
             if (!submitted.insert(scene.id + "/" + sample.target_id).second)
               throw UsageError("--submission: an AV2 submission holds one forecast per (scenario, track), but " + scene.id +
                                "/" + sample.target_id + " has several windows (a long log): use --export");
-            submission.push_back({scene.id, sample.target_id, f.trajectories, f.probabilities});
+            submission.push_back({{scene.id, sample.target_id, f.trajectories, f.probabilities},
+                                  sample.origin == SampleOrigin::Focal});
           }
         }
         if (per_sample) per_sample << record.dump() << "\n";
@@ -141,8 +150,16 @@ int eval(const ParsedArgs& args) {
       "eval");
   if (shard_out) std::cerr << "eval: wrote " << shard_out->finish() << "\n";
   if (const auto path = args.get("submission")) {
-    io::write_av2_submission_file(*path, submission);
-    std::cerr << "eval: wrote " << submission.size() << " forecasts in the AV2 submission columns to " << *path << "\n";
+    std::vector<io::SubmissionForecast> challenge;
+    try {
+      challenge = io::challenge_submission(submission, submission_form);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--submission: ") + e.what());
+    }
+    io::write_av2_submission_file(*path, challenge);
+    std::cerr << "eval: wrote " << challenge.size() << " forecasts in the AV2 "
+              << (submission_form == io::SubmissionForm::MultiAgent ? "multi-agent" : "single-agent")
+              << " submission form to " << *path << "\n";
   }
   return print_report(args, report_json(run, summarize_records(records, methods), filter.shard.text()), methods);
 }
@@ -157,7 +174,8 @@ std::vector<CommandSpec> eval_commands() {
                         {"regressor", "PATH", "the learned regressor's model file (default samples/model/regressor.pt)"},
                         {"per-sample", "FILE", "write one JSON line per sample (every method's metrics, the oracle)"},
                         {"export", "FILE", "write PRIME's predictions in the exchange form (JSON lines, see README)"},
-                        {"submission", "FILE", "write PRIME's predictions as an Argoverse 2 challenge submission (parquet)"},
+                        {"submission", "FILE", "write PRIME's predictions as an Argoverse 2 challenge submission (parquet; the focal track per scenario; needs --setting av2)"},
+                        {"submission-multi-agent", "", "with --submission: the multi-agent form (every scored track, one probability vector per scenario)"},
                         {"import", "FILE", "score another model's predictions (exchange form, or an AV2 submission .parquet)"},
                         {"import-name", "NAME", "method name for --import (default imported)"},
                         {"shard", "I/N", "evaluate every N-th sample starting at I (deterministic)"},

@@ -105,6 +105,7 @@ Scene build_av2_scenario(const std::string& file, const Av2ScenarioRows& rows,
 
   std::unordered_map<std::string, std::size_t> track_index;
   std::int64_t last_observed = -1;
+  bool any_future_row = false;
   for (std::size_t i = 0; i < n; ++i) {
     same_as_first(i, rows.scenario_id, "scenario_id");
     same_as_first(i, rows.num_timestamps, "num_timestamps");
@@ -141,8 +142,12 @@ Scene build_av2_scenario(const std::string& file, const Av2ScenarioRows& rows,
     t.heading[step] = rows.heading[i];
     t.velocity[step] = {rows.velocity_x[i], rows.velocity_y[i]};
     if (rows.observed[i]) last_observed = std::max(last_observed, k);
+    else any_future_row = true;
   }
   scene.observed_steps = static_cast<std::size_t>(last_observed + 1);
+  // A test-split scenario: every row is observed history, there is no future to score.
+  scene.has_ground_truth = any_future_row;
+  if (!any_future_row) scene.metadata["ground_truth"] = "none (test split: observed steps only)";
   if (!scene.find_track(*scene.focal_track_id))
     fail(0, "focal_track_id", "focal track " + *scene.focal_track_id + " has no rows");
   return scene;

@@ -4,7 +4,10 @@
 #include "io/parquet/parquet_writer.h"
 #include "io/read_error.h"
 
+#include <algorithm>
 #include <charconv>
+#include <limits>
+#include <numeric>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -329,6 +332,70 @@ std::vector<std::string> av2_submission_problems(const std::vector<SubmissionFor
         }
   }
   return problems;
+}
+
+}  // namespace prime::io
+
+namespace prime::io {
+
+std::vector<SubmissionForecast> challenge_submission(const std::vector<AgentForecast>& forecasts,
+                                                     SubmissionForm form) {
+  for (const AgentForecast& a : forecasts)
+    for (const Polyline& t : a.forecast.trajectories)
+      if (t.size() != kAv2ChallengeHorizon)
+        throw std::invalid_argument(
+            "the Argoverse 2 challenge scores " + std::to_string(kAv2ChallengeHorizon) +
+            " future steps (6 s at 10 Hz), but the forecast for track " + a.forecast.track_id + " in " +
+            a.forecast.scenario_id + " has " + std::to_string(t.size()) + ": run with --setting av2");
+
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const AgentForecast*>> by_scenario;
+  for (const AgentForecast& a : forecasts) {
+    auto& list = by_scenario[a.forecast.scenario_id];
+    if (list.empty()) order.push_back(a.forecast.scenario_id);
+    list.push_back(&a);
+  }
+
+  std::vector<SubmissionForecast> out;
+  for (const std::string& scenario : order) {
+    const auto& agents = by_scenario[scenario];
+    if (form == SubmissionForm::SingleAgent) {
+      const auto focal = std::find_if(agents.begin(), agents.end(), [](const AgentForecast* a) { return a->focal; });
+      if (focal == agents.end())
+        throw std::invalid_argument("the single-agent AV2 submission needs the focal track's forecast of scenario " +
+                                    scenario + ", found only other tracks");
+      out.push_back((*focal)->forecast);
+      continue;
+    }
+    // Multi-agent: modes by rank, one shared probability vector.
+    std::size_t modes = std::numeric_limits<std::size_t>::max();
+    std::vector<std::vector<std::size_t>> ranked;
+    for (const AgentForecast* a : agents) {
+      const SubmissionForecast& f = a->forecast;
+      std::vector<std::size_t> idx(std::min(f.trajectories.size(), f.probabilities.size()));
+      std::iota(idx.begin(), idx.end(), 0);
+      std::stable_sort(idx.begin(), idx.end(),
+                       [&](std::size_t i, std::size_t j) { return f.probabilities[i] > f.probabilities[j]; });
+      modes = std::min(modes, idx.size());
+      ranked.push_back(std::move(idx));
+    }
+    if (modes == 0 || modes == std::numeric_limits<std::size_t>::max())
+      throw std::invalid_argument("scenario " + scenario + ": a track has no predicted modes");
+    std::vector<double> shared(modes, 0.0);
+    for (std::size_t a = 0; a < agents.size(); ++a)
+      for (std::size_t k = 0; k < modes; ++k) shared[k] += agents[a]->forecast.probabilities[ranked[a][k]];
+    const double total = std::accumulate(shared.begin(), shared.end(), 0.0);
+    for (double& p : shared) p = total > 0.0 ? p / total : 1.0 / static_cast<double>(modes);
+    for (std::size_t a = 0; a < agents.size(); ++a) {
+      SubmissionForecast f;
+      f.scenario_id = scenario;
+      f.track_id = agents[a]->forecast.track_id;
+      for (std::size_t k = 0; k < modes; ++k) f.trajectories.push_back(agents[a]->forecast.trajectories[ranked[a][k]]);
+      f.probabilities = shared;
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
 }
 
 }  // namespace prime::io

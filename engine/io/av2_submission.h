@@ -55,6 +55,33 @@ void write_av2_submission_file(const std::string& path,
 // non-finite values and negative probabilities.
 std::vector<SubmissionForecast> read_av2_submission(const std::string& path);
 
+// A forecast for one agent of a scenario, before it is put in the challenge's form.
+struct AgentForecast {
+  SubmissionForecast forecast;
+  bool focal = false;  // the scenario's focal track (AV2 object_category 3)
+};
+
+enum class SubmissionForm {
+  // The single-agent challenge: the focal track of each scenario, its own probabilities.
+  SingleAgent,
+  // The multi-agent challenge: every scored track of a scenario (focal included) with
+  // ONE probability vector for the scenario (mode k of every track is one joint future).
+  // Modes are paired by rank (each track's modes sorted by its own probability, highest
+  // first); the shared probability of mode k is the mean of the tracks' k-th
+  // probabilities, renormalised; a scenario keeps as many modes as its track with fewest.
+  MultiAgent,
+};
+
+// The challenge's horizon: 60 future steps (6 s at 10 Hz).
+inline constexpr std::size_t kAv2ChallengeHorizon = 60;
+
+// The forecasts in the challenge's form, scenarios in order of first appearance. Throws
+// std::invalid_argument when a trajectory has another length than 60 steps (naming
+// `--setting av2`, the setting that predicts 60), and, in the single-agent form, when a
+// scenario has no focal forecast.
+std::vector<SubmissionForecast> challenge_submission(const std::vector<AgentForecast>& forecasts,
+                                                     SubmissionForm form);
+
 struct SubmissionRules {
   std::size_t max_modes = 6;      // the challenge scores K = 6
   std::size_t horizon = 60;       // future steps; 0 accepts any length

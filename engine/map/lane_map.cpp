@@ -26,8 +26,9 @@ const char* to_string(DrivingDirection d) {
   return "unknown";
 }
 
-LaneMap::LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> drivable_areas)
-    : lanes_(std::move(lanes)), areas_(std::move(drivable_areas)) {
+LaneMap::LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> drivable_areas,
+                 std::vector<RegulatoryElement> regulatory_elements)
+    : lanes_(std::move(lanes)), areas_(std::move(drivable_areas)), regulatory_(std::move(regulatory_elements)) {
   for (std::uint32_t i = 0; i < lanes_.size(); ++i) {
     const LaneSegment& lane = lanes_[i];
     if (lane.centerline.empty())

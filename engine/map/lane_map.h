@@ -37,6 +37,20 @@ struct LaneSegment {
   std::optional<LaneNeighbour> right_neighbour;
   LaneType type = LaneType::Vehicle;
   bool is_intersection = false;
+  // The source's own lane label where it has one (Lanelet2 subtype: road, highway,
+  // crosswalk, bicycle_lane...); empty otherwise.
+  std::string subtype;
+  // Legal speed where the source tags one (Lanelet2 speed_limit), metres per second.
+  std::optional<double> speed_limit_mps;
+};
+
+// A traffic rule kept for display (Lanelet2 regulatory elements: stop lines, traffic signs
+// and lights, right of way): its lines and the lanes it governs. Generation ignores them.
+struct RegulatoryElement {
+  std::int64_t id = 0;
+  std::string subtype;            // speed_limit, traffic_sign, traffic_light, all_way_stop...
+  std::vector<Polyline> lines;    // stop lines, sign and light positions (ref_line, refers)
+  std::vector<LaneId> lanes;      // lanes that reference the element
 };
 
 struct DrivableArea {
@@ -58,10 +72,12 @@ class LaneMap {
  public:
   LaneMap() = default;
   // Throws std::invalid_argument on duplicate ids or lanes with an empty centerline.
-  LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> drivable_areas);
+  LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> drivable_areas,
+          std::vector<RegulatoryElement> regulatory_elements = {});
 
   const std::vector<LaneSegment>& lanes() const { return lanes_; }
   const std::vector<DrivableArea>& drivable_areas() const { return areas_; }
+  const std::vector<RegulatoryElement>& regulatory_elements() const { return regulatory_; }
   const LaneSegment* find(LaneId id) const;
   Bounds bounds() const { return bounds_; }
 
@@ -104,6 +120,7 @@ class LaneMap {
 
   std::vector<LaneSegment> lanes_;
   std::vector<DrivableArea> areas_;
+  std::vector<RegulatoryElement> regulatory_;
   std::vector<Bounds> area_bounds_;
   std::unordered_map<LaneId, std::uint32_t> by_id_;
   std::unordered_map<std::int64_t, std::vector<CellEntry>> grid_;

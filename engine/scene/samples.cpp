@@ -1,5 +1,6 @@
 #include "scene/samples.h"
 #include "params/param_binding.h"
+#include "scene/resample.h"
 
 #include <cmath>
 
@@ -39,8 +40,11 @@ SampleSettings SampleSettings::preset(const std::string& name) {
   } else if (name == "av2") {
     s.history_s = 5.0;
     s.future_s = 6.0;
+  } else if (name == "interaction") {
+    s.history_s = 1.0;
+    s.future_s = 3.0;
   } else {
-    throw ParamError("unknown setting '" + name + "' (expected av1 or av2)");
+    throw ParamError("unknown setting '" + name + "' (expected av1, av2 or interaction)");
   }
   return s;
 }
@@ -65,6 +69,10 @@ std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample&
 SampleSelection select_samples(const Scene& scene, const SampleSettings& settings) {
   SampleSelection out;
   if (scene.num_steps == 0 || !(scene.dt > 0.0)) return out;
+  if (!on_step(scene, kBenchmarkStep)) {
+    out.skipped_off_grid = 1;
+    return out;
+  }
   const std::size_t history = std::max<std::size_t>(1, steps_for(settings.history_s, scene.dt));
   const std::size_t future = std::max<std::size_t>(1, steps_for(settings.future_s, scene.dt));
   if (history + future > scene.num_steps) return out;
@@ -77,15 +85,17 @@ SampleSelection select_samples(const Scene& scene, const SampleSettings& setting
       ++out.skipped_not_vehicle;
       return;
     }
-    const bool complete = track.valid_over(sample.first_step(), sample.last_step());
+    // Without ground truth (test scenarios) only the history must be there.
+    const std::size_t last_needed = scene.has_ground_truth ? sample.last_step() : t0;
+    const bool complete = track.valid_over(sample.first_step(), last_needed);
     // A prediction needs at least the current position and the final ground truth.
-    const bool usable = track.valid[t0] && track.valid[sample.last_step()];
+    const bool usable = track.valid[t0] && track.valid[last_needed];
     if (!usable || (settings.require_full_window && !complete)) {
       ++out.skipped_incomplete;
       return;
     }
     if (origin != SampleOrigin::Focal &&
-        track.max_displacement(sample.first_step(), sample.last_step()) < settings.min_displacement_m) {
+        track.max_displacement(sample.first_step(), last_needed) < settings.min_displacement_m) {
       ++out.skipped_static;
       return;
     }
@@ -95,7 +105,7 @@ SampleSelection select_samples(const Scene& scene, const SampleSettings& setting
   const bool forecasting = settings.official_targets && scene.focal_track_id && scene.observed_steps > 0;
   if (forecasting) {
     const std::size_t t0 = scene.observed_steps - 1;
-    if (t0 + 1 < history || t0 + future >= scene.num_steps) return out;
+    if (t0 + 1 < history || (scene.has_ground_truth && t0 + future >= scene.num_steps)) return out;
     for (const Track& track : scene.tracks) {
       if (track.role == TrackRole::Focal) consider(track, t0, SampleOrigin::Focal);
       else if (track.role == TrackRole::Scored) consider(track, t0, SampleOrigin::Scored);

@@ -34,7 +34,8 @@ struct SampleSettings {
 
   static std::vector<ParamSpec> param_specs();
   static SampleSettings from(const ParamSet& params);
-  // The two benchmark settings: "av1" (2 s + 3 s) and "av2" (5 s + 6 s).
+  // The benchmark settings, all at 10 Hz: "av1" (2 s + 3 s), "av2" (5 s + 6 s) and
+  // "interaction" (1 s + 3 s).
   static SampleSettings preset(const std::string& name);
 };
 
@@ -44,12 +45,17 @@ struct SampleSelection {
   std::size_t skipped_not_vehicle = 0;
   std::size_t skipped_incomplete = 0;
   std::size_t skipped_static = 0;
+  // 1 when the scene is not on the benchmark's 10 Hz grid: no samples are cut from it;
+  // cut them from resample_scene(scene) (scene/resample.h) instead.
+  std::size_t skipped_off_grid = 0;
 };
 
 // The target's positions at steps t0 + 1 .. t0 + future_steps, or nothing when the track
 // is missing or any of those steps is unobserved (metrics need the whole truth).
 std::optional<Polyline> ground_truth(const Scene& scene, const PredictionSample& sample);
 
+// Samples are in steps of the benchmark grid (kBenchmarkStep, 10 Hz): a scene recorded at
+// another rate gives none (skipped_off_grid); pass resample_scene(scene) instead.
 // AV2 forecasting scenes (those with a focal track and official observed steps) give their
 // focal and scored agents at the official current step; only the focal track is kept even
 // when it barely moves, since the benchmark itself chose it. Other scenes give one sample

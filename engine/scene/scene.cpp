@@ -36,6 +36,7 @@ const char* to_string(SourceFormat f) {
     case SourceFormat::Av2Forecasting: return "av2-forecasting";
     case SourceFormat::Av2Sensor: return "av2-sensor";
     case SourceFormat::CommonRoad: return "commonroad";
+    case SourceFormat::Interaction: return "interaction";
   }
   return "unknown";
 }

@@ -52,7 +52,7 @@ struct Track {
 
 // The file format a scene came in; scenes made by `prime synth` are Av2Forecasting with
 // metadata["generator"] set, since they go through the same readers as real data.
-enum class SourceFormat { Av2Forecasting, Av2Sensor, CommonRoad };
+enum class SourceFormat { Av2Forecasting, Av2Sensor, CommonRoad, Interaction };
 const char* to_string(SourceFormat f);
 
 struct SceneSource {
@@ -71,6 +71,9 @@ struct Scene {
   std::optional<std::string> focal_track_id;
   // Steps [0, observed_steps) are the official history (AV2: 50); 0 when not defined.
   std::size_t observed_steps = 0;
+  // False for scenes without a future to score against (Argoverse 2 test scenarios hold
+  // only the observed steps): samples are cut for prediction, metrics have no truth.
+  bool has_ground_truth = true;
   std::map<std::string, std::string> metadata;  // city, map id, version, defects...
   // Non-fatal findings of the reader (dropped dangling references, repaired links...).
   std::vector<std::string> warnings;

@@ -466,5 +466,99 @@ TEST(Av2Submission, TruncatedAndCorruptedFilesOnlyThrowReadError) {
   EXPECT_GT(errors, static_cast<std::size_t>(trials) / 4);
 }
 
+
+// ---- the challenge's two forms (av2-api's ChallengeSubmission) ----------------------------
+// av2-api (src/av2/datasets/motion_forecasting/eval/submission.py) defines a submission as
+// scenario_id -> (ScenarioProbabilities (K,), {track_id: TrackTrajectories (K, 60, 2)}):
+// ONE probability vector per scenario, and to_parquet writes the columns SUBMISSION_COL_NAMES
+// = scenario_id, track_id, probability, predicted_trajectory_x, predicted_trajectory_y.
+
+std::vector<AgentForecast> agents_of(const std::vector<SubmissionForecast>& forecasts) {
+  std::vector<AgentForecast> out;
+  for (const auto& f : forecasts) out.push_back({f, f.track_id == "138951" || f.track_id == "77"});
+  return out;
+}
+
+TEST(Av2ChallengeForm, SingleAgentHoldsTheFocalTrackOfEachScenario) {
+  const auto challenge = challenge_submission(agents_of(sample_submission()), SubmissionForm::SingleAgent);
+  ASSERT_EQ(challenge.size(), 2u);
+  EXPECT_EQ(challenge[0].track_id, "138951");
+  EXPECT_EQ(challenge[1].track_id, "77");
+  EXPECT_EQ(challenge[0].probabilities, sample_submission()[0].probabilities);
+  EXPECT_TRUE(av2_submission_problems(challenge).empty());
+  const fs::path file = prime::testing::scratch_dir("av2_single") / "single.parquet";
+  write_av2_submission_file(file.string(), challenge);
+  const auto back = read_av2_submission(file.string());
+  ASSERT_EQ(back.size(), challenge.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].track_id, challenge[i].track_id);
+    EXPECT_EQ(back[i].probabilities, challenge[i].probabilities);
+    EXPECT_EQ(back[i].trajectories, challenge[i].trajectories);
+  }
+}
+
+TEST(Av2ChallengeForm, MultiAgentSharesOneProbabilityVectorPerScenario) {
+  const auto input = sample_submission();
+  const auto challenge = challenge_submission(agents_of(input), SubmissionForm::MultiAgent);
+  ASSERT_EQ(challenge.size(), 3u);
+  // The first scenario's two tracks carry the same vector, summing to 1 (np.isclose).
+  EXPECT_EQ(challenge[0].probabilities, challenge[1].probabilities);
+  double sum = 0;
+  for (double p : challenge[0].probabilities) sum += p;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  // Modes are ranked: the most probable first, with its own trajectory.
+  EXPECT_TRUE(std::is_sorted(challenge[0].probabilities.rbegin(), challenge[0].probabilities.rend()));
+  EXPECT_EQ(challenge[0].trajectories[0], input[0].trajectories[0]);  // 1/(0+1.7) is the largest
+  EXPECT_TRUE(av2_submission_problems(challenge).empty());
+
+  // Round trip through the file, and the file as av2-api reads it: every row of a scenario
+  // holds one of the K shared probabilities, so from_parquet's per-scenario vector (taken
+  // from the last track's rows) is the vector of every track.
+  const fs::path file = prime::testing::scratch_dir("av2_multi") / "multi.parquet";
+  write_av2_submission_file(file.string(), challenge);
+  const auto back = read_av2_submission(file.string());
+  ASSERT_EQ(back.size(), 3u);
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].scenario_id, challenge[i].scenario_id);
+    EXPECT_EQ(back[i].probabilities, challenge[i].probabilities);
+    EXPECT_EQ(back[i].trajectories, challenge[i].trajectories);
+  }
+  const ParquetFile parquet = ParquetFile::open(file.string());
+  std::vector<std::string> names;
+  for (const auto& c : parquet.columns()) names.push_back(c.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"scenario_id", "track_id", "probability", "predicted_trajectory_x",
+                                             "predicted_trajectory_y"}));
+  EXPECT_EQ(parquet.columns()[0].logical_type, parquet::kLogicalString);  // str
+  EXPECT_EQ(parquet.columns()[1].logical_type, parquet::kLogicalString);  // str
+  EXPECT_EQ(parquet.columns()[2].type, PhysicalType::Double);             // float
+  // EXPECTED_PREDICTION_SHAPE (60, 2): each row's x and y lists hold 60 doubles.
+  for (const char* column : {"predicted_trajectory_x", "predicted_trajectory_y"}) {
+    const ListColumn lists = parquet.read_list_column(column);
+    ASSERT_EQ(lists.size(), 18u);
+    for (std::size_t row = 0; row < lists.size(); ++row) EXPECT_EQ(lists.length(row), kAv2ChallengeHorizon);
+  }
+}
+
+TEST(Av2ChallengeForm, RefusesAnotherHorizonNamingTheAv2Setting) {
+  auto input = sample_submission();
+  for (auto& t : input[2].trajectories) t.resize(30);
+  for (const SubmissionForm form : {SubmissionForm::SingleAgent, SubmissionForm::MultiAgent}) {
+    try {
+      challenge_submission(agents_of(input), form);
+      ADD_FAILURE() << "a 30-step forecast was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("--setting av2"), std::string::npos) << message;
+      EXPECT_NE(message.find("has 30"), std::string::npos) << message;
+    }
+  }
+}
+
+TEST(Av2ChallengeForm, SingleAgentNeedsTheFocalForecast) {
+  auto agents = agents_of(sample_submission());
+  agents[0].focal = false;
+  EXPECT_THROW(challenge_submission(agents, SubmissionForm::SingleAgent), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace prime::io
