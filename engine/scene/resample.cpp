@@ -25,7 +25,7 @@ Vec2 tangent(const Track& t, std::size_t k, double raw_dt) {
 
 }  // namespace
 
-bool on_step(const Scene& scene, double step) { return std::fabs(scene.dt - step) <= 1e-6 * step; }
+bool on_step(const Scene& scene, double step) { return std::fabs(scene.dt - step) <= kStepTolerance * step; }
 
 Scene resample_scene(const Scene& raw, double step) {
   if (on_step(raw, step) || raw.num_steps == 0 || !(raw.dt > 0.0) || !(step > 0.0)) return raw;

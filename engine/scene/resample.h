@@ -9,7 +9,11 @@ namespace prime {
 // The benchmark grid step, seconds (Argoverse 1/2 and INTERACTION: 10 Hz).
 inline constexpr double kBenchmarkStep = 0.1;
 
-// Whether the scene's step is `step` (to a part in a million).
+// Steps measured from real clocks jitter (an AV2 sensor log's median frame gap is
+// 0.0999... s): within this fraction of the grid step a scene counts as on the grid.
+inline constexpr double kStepTolerance = 0.01;
+
+// Whether the scene's step is `step` (to kStepTolerance).
 bool on_step(const Scene& scene, double step = kBenchmarkStep);
 
 // The scene on a grid of `step` seconds starting at its first step. A grid time between
