@@ -23,3 +23,7 @@ target_compile_definitions(web_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_
 add_executable(av2_read_bench av2_read_bench.cpp)
 target_link_libraries(av2_read_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(av2_read_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(commonroad_bench commonroad_bench.cpp)
+target_link_libraries(commonroad_bench PRIVATE prime_io benchmark::benchmark)
+target_compile_definitions(commonroad_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
