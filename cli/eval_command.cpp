@@ -76,13 +76,13 @@ int eval(const ParsedArgs& args) {
   const ParamSet params = params_from_args(args);
   const std::string root = args.require("data");
   std::vector<std::string> methods = method_list(args.get("baselines"));
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
   std::optional<Regressor> regressor;
   std::optional<std::string> regressor_path;
   if (std::find(methods.begin(), methods.end(), "regressor") != methods.end()) {
-    regressor_path = resolve_model_path(args.get("regressor"), "regressor.pt");
-    regressor.emplace(Regressor::load(*regressor_path));
+    regressor_path = resolve_model_path(args.get("regressor"), params, ModelKind::Regressor);
+    regressor.emplace(load_regressor_for(*regressor_path, params));
   }
   SampleFilter filter = SampleFilter::from(args);
   apply_held_out(args, filter, model, model_path);

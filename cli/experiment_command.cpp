@@ -89,13 +89,13 @@ int tracking(const ParsedArgs& args) {
     }
     if (used == 0 || used != text->size()) throw UsageError("--seed expects a non-negative integer, got '" + *text + "'");
   }
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
   std::optional<Regressor> regressor;
   std::optional<std::string> regressor_path;
   if (std::find(methods.begin(), methods.end(), "regressor") != methods.end()) {
-    regressor_path = resolve_model_path(args.get("regressor"), "regressor.pt");
-    regressor.emplace(Regressor::load(*regressor_path));
+    regressor_path = resolve_model_path(args.get("regressor"), params, ModelKind::Regressor);
+    regressor.emplace(load_regressor_for(*regressor_path, params));
   }
   SampleFilter filter = SampleFilter::from(args);
   apply_held_out(args, filter, model, model_path);
@@ -215,7 +215,7 @@ int ablation(const ParsedArgs& args) {
   const std::vector<std::string> paths = split_list(args.require("models"));
   if (paths.empty()) throw UsageError("--models expects a comma-separated list of model files");
   std::vector<Evaluator> models;
-  for (const auto& p : paths) models.push_back(Evaluator::load(p));
+  for (const auto& p : paths) models.push_back(load_model_for(p, params));
   SampleFilter filter = SampleFilter::from(args);
   apply_held_out(args, filter, models.front(), paths.front());
   const fs::path dir = output_dir(args);

@@ -1,7 +1,9 @@
 #pragma once
-// What the commands that run the evaluator network share: process start-up for libtorch,
-// the default model file, and loading it against the requested architecture.
+// What the commands that run the learned models share: process start-up for libtorch,
+// the default model file of the requested setting, and loading a model against the
+// requested architecture and benchmark setting (the one hook every command calls).
 #include "args.h"
+#include "baselines/regressor.h"
 #include "evaluator/evaluator.h"
 #include "params/param_spec.h"
 
@@ -15,12 +17,24 @@ namespace prime::cli {
 // from --threads (default 1).
 void start_torch_program(const ParsedArgs& args);
 
-// --model, else samples/model/<file_name> below the current folder, else the one of the
-// source tree this executable was built from (<build>/bin/prime -> <source>).
-std::string resolve_model_path(const std::optional<std::string>& model, const std::string& file_name = "prime.pt");
+enum class ModelKind { Prime, Regressor };
+
+// The shipped model file of a kind for a setting: prime.pt / regressor.pt for av1 (and
+// settings without a preset name), prime_<setting>.pt / regressor_<setting>.pt otherwise.
+std::string default_model_file(const ModelSetting& setting, ModelKind kind);
+
+// --model (--regressor), else samples/model/<default_model_file> for the requested
+// setting below the current folder, else the one of the source tree this executable was
+// built from (<build>/bin/prime -> <source>).
+std::string resolve_model_path(const std::optional<std::string>& model, const ParamSet& params,
+                               ModelKind kind = ModelKind::Prime);
 
 // Loads the model; model.* tunables set away from their defaults must match the file's
-// (ModelFileError naming each difference), the others come from the file.
+// (ModelFileError naming each difference), the others come from the file; and its
+// trained setting must be the requested one (check_model_setting: ModelSettingError
+// naming both and the flag to change; a note on stderr for a file without the record).
 Evaluator load_model_for(const std::string& path, const ParamSet& params);
+// The same for the regressor baseline (--regressor).
+Regressor load_regressor_for(const std::string& path, const ParamSet& params);
 
 }  // namespace prime::cli

@@ -6,6 +6,7 @@
 #include <malloc.h>
 
 #include <filesystem>
+#include <iostream>
 
 namespace prime::cli {
 
@@ -26,8 +27,25 @@ void start_torch_program(const ParsedArgs& args) {
   torch::set_num_threads(threads);
 }
 
-std::string resolve_model_path(const std::optional<std::string>& model, const std::string& file_name) {
+namespace {
+void check_setting(const ModelSetting& trained, const ParamSet& params, const std::string& path, ModelKind kind) {
+  const std::string note =
+      check_model_setting(trained, ModelSetting::requested(params), path,
+                          kind == ModelKind::Prime ? "PRIME model" : "regressor model",
+                          kind == ModelKind::Prime ? "--model" : "--regressor");
+  if (!note.empty()) std::cerr << "note: " << note << "\n";
+}
+}  // namespace
+
+std::string default_model_file(const ModelSetting& setting, ModelKind kind) {
+  const std::string stem = kind == ModelKind::Prime ? "prime" : "regressor";
+  const std::string name = setting.preset_name();
+  return name.empty() || name == "av1" ? stem + ".pt" : stem + "_" + name + ".pt";
+}
+
+std::string resolve_model_path(const std::optional<std::string>& model, const ParamSet& params, ModelKind kind) {
   if (model) return *model;
+  const std::string file_name = default_model_file(ModelSetting::requested(params), kind);
   const std::filesystem::path relative = std::filesystem::path("samples") / "model" / file_name;
   if (std::filesystem::exists(relative)) return relative.string();
   std::error_code ec;
@@ -43,9 +61,10 @@ Evaluator load_model_for(const std::string& path, const ParamSet& params) {
   const ModelSettings requested = ModelSettings::from(params);
   bool any_set = false;
   for (const auto& [name, value] : requested.values()) any_set = any_set || !params.is_default(name);
-  if (!any_set) return Evaluator::load(path);
-  // Only the tunables the user set are compared; the rest are the file's.
   Evaluator model = Evaluator::load(path);
+  check_setting(model.trained_setting(), params, path, ModelKind::Prime);
+  if (!any_set) return model;
+  // Only the tunables the user set are compared; the rest are the file's.
   ModelSettings expected = model.settings();
   ParamSet merged(ModelSettings::param_specs());
   for (const auto& [name, value] : expected.values()) merged.set(name, params.is_default(name) ? value : params.get(name));
@@ -56,6 +75,12 @@ Evaluator load_model_for(const std::string& path, const ParamSet& params) {
     for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
     throw ModelFileError("model file " + path + " has another architecture: " + why);
   }
+  return model;
+}
+
+Regressor load_regressor_for(const std::string& path, const ParamSet& params) {
+  Regressor model = Regressor::load(path);
+  check_setting(model.trained_setting(), params, path, ModelKind::Regressor);
   return model;
 }
 

@@ -57,7 +57,7 @@ int predict(const ParsedArgs& args) {
       throw UsageError("--k expects a count, got '" + *k + "'");
     }
   }
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));

@@ -296,7 +296,7 @@ int render(const ParsedArgs& args) {
   if (args.has("compare") && grid) throw UsageError("--compare draws one sample: leave out --grid");
   if (args.has("model") || wants_selected(options.layers) || args.has("failures") || args.has("compare")) {
     start_torch_program(args);
-    model.emplace(load_model_for(resolve_model_path(args.get("model")), params));
+    model.emplace(load_model_for(resolve_model_path(args.get("model"), params), params));
     // With a model and no explicit layer list, its K choices are drawn too.
     if (!args.has("layers") && !wants_selected(options.layers)) options.layers.push_back("selected");
   }

@@ -58,7 +58,7 @@ int serve(const ParsedArgs& args) {
   options.workbench.data_root = args.get("data").value_or("samples");
 
   const ParamSet params = params_from_args(args);
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   options.workbench.model_path = model_path;
   if (args.has("model") || std::filesystem::exists(model_path)) {
     start_torch_program(args);

@@ -79,6 +79,58 @@ std::set<std::string> validation_scenes(const std::vector<Example>& examples, do
   return val;
 }
 
+// The fixed scene-level split of --split-file (samples/splits/shared_data.json by default):
+// the scene ids of the list --split names train, the other list's validate.
+struct FixedSplit {
+  std::string file, name;
+  std::set<std::string> train, val;
+};
+
+std::string resolve_split_file(const std::optional<std::string>& file) {
+  if (file) return *file;
+  const std::filesystem::path relative = std::filesystem::path("samples") / "splits" / "shared_data.json";
+  if (std::filesystem::exists(relative)) return relative.string();
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = exe.parent_path().parent_path().parent_path() / relative;
+    if (std::filesystem::exists(beside)) return beside.string();
+  }
+  return relative.string();
+}
+
+std::optional<FixedSplit> fixed_split(const ParsedArgs& args) {
+  const auto name = args.get("split");
+  if (!name) {
+    if (args.get("split-file")) throw UsageError("--split-file needs --split train|val");
+    return std::nullopt;
+  }
+  if (*name != "train" && *name != "val") throw UsageError("--split expects train or val, got '" + *name + "'");
+  FixedSplit split;
+  split.file = resolve_split_file(args.get("split-file"));
+  split.name = *name;
+  std::ifstream in(split.file);
+  if (!in) throw std::runtime_error("split file " + split.file + " not found (pass --split-file)");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("split file " + split.file + " is not JSON: " + e.what());
+  }
+  for (const char* list : {"train", "val"}) {
+    if (!j.contains(list) || !j[list].is_array())
+      throw std::runtime_error("split file " + split.file + ": field '" + list + "' expected a list of scene ids");
+    for (const auto& id : j[list]) {
+      if (!id.is_string()) throw std::runtime_error("split file " + split.file + ": '" + list + "' holds a non-string id");
+      (std::string(list) == "train" ? split.train : split.val).insert(id.get<std::string>());
+    }
+  }
+  for (const auto& id : split.train)
+    if (split.val.count(id)) throw std::runtime_error("split file " + split.file + ": scene " + id + " is on both sides");
+  if (split.name == "val") std::swap(split.train, split.val);
+  return split;
+}
+
 template <class Example>
 json metrics_json(const std::vector<Example>& val, const std::vector<ForecastErrors>& errors, bool synthetic, std::size_t k) {
   double ade = 0, fde = 0, miss = 0;
@@ -168,10 +220,24 @@ struct Split {
 };
 
 // The scene-level split (validation_scenes) of the pass's examples, and its summary for the log.
+// With a fixed split, its lists decide; scenes in neither (synthetic ones, say) are split
+// by validation_scenes as without one.
 template <class Example>
-Split<Example> split_examples(FeaturePass<Example>& pass, double fraction, std::uint64_t seed) {
+Split<Example> split_examples(FeaturePass<Example>& pass, double fraction, std::uint64_t seed,
+                              const std::optional<FixedSplit>& fixed) {
   Split<Example> out;
-  const std::set<std::string> val_ids = validation_scenes(pass.examples, fraction, seed);
+  std::set<std::string> val_ids;
+  if (fixed) {
+    std::vector<Example> unlisted;
+    for (auto& ex : pass.examples)
+      if (!fixed->train.count(ex.scene_id) && !fixed->val.count(ex.scene_id)) unlisted.push_back(ex);
+    val_ids = validation_scenes(unlisted, fraction, seed);
+    val_ids.insert(fixed->val.begin(), fixed->val.end());
+    out.summary["fixed_split"] = {{"file", fixed->file}, {"trained_on", fixed->name},
+                                  {"validated_on", fixed->name == "train" ? "val" : "train"}};
+  } else {
+    val_ids = validation_scenes(pass.examples, fraction, seed);
+  }
   json& split = out.summary;
   for (auto& ex : pass.examples) {
     const bool is_val = val_ids.count(ex.scene_id) > 0;
@@ -213,6 +279,7 @@ struct RunContext {
   GeneratorSettings generator;
   std::string out_path, checkpoint_path, log_path, command;
   bool quiet = false;
+  std::optional<FixedSplit> split;  // --split
 };
 
 std::function<void(const TrainProgress&)> progress_bar(const RunContext& run, std::size_t epoch) {
@@ -242,12 +309,13 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
         return make_training_example(scene, sample, set, settings.model);
       });
   const double feature_seconds = pass.seconds;
-  Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed);
+  Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
   const std::vector<TrainingExample>& train_set = parts.train;
   const std::vector<TrainingExample>& val_set = parts.val;
   const json& split = parts.summary;
 
   Evaluator model(settings.model, settings.train.seed);
+  model.set_trained_setting(ModelSetting::requested(params));
   Trainer trainer(model, settings.train);
   json log = {{"command", command},
               {"data", pass.roots},
@@ -348,10 +416,11 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
   if (other_shape > 0)
     std::cerr << "train: " << other_shape << " samples skipped: their history or horizon has another number of steps than "
               << rs.history_steps << " + " << rs.future_steps << "\n";
-  Split<RegressorExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed);
+  Split<RegressorExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
   const json& split = parts.summary;
 
   Regressor model(rs, settings.model, settings.train.seed);
+  model.set_trained_setting(ModelSetting::requested(run.params));
   RegressorTrainer trainer(model, settings.train);
   json log = {{"method", "regressor"},
               {"command", run.command},
@@ -433,7 +502,7 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
 
 int train(const ParsedArgs& args) {
   start_torch_program(args);
-  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false};
+  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, std::nullopt};
   if (const auto e = args.get("epochs")) {
     try {
       run.params.set("train.epochs", std::stod(*e));
@@ -454,6 +523,7 @@ int train(const ParsedArgs& args) {
        (method == "prime" ? "training_log.json" : "regressor_training_log.json"))
           .string());
   run.quiet = args.has("quiet");
+  run.split = fixed_split(args);
   run.command = "prime train";
   for (const auto& [name, values] : args.values_)
     for (const auto& v : values) run.command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
@@ -476,6 +546,10 @@ std::vector<CommandSpec> train_commands() {
                         {"log", "PATH",
                          "JSON log of every epoch (default: training_log.json beside --out; regressor_training_log.json "
                          "with --method regressor)"},
+                        {"split", "train|val",
+                         "train on the scenes of this list of --split-file, validate every epoch on the other list's "
+                         "(scenes in neither are split by train.val_fraction as without --split)"},
+                        {"split-file", "PATH", "scene-level split (default samples/splits/shared_data.json)"},
                         {"limit-scenes", "N", "use at most N scenes of each dataset folder"},
                         {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
                         {"quiet", "", "no progress bar"}}),

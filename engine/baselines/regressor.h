@@ -130,6 +130,8 @@ ForecastErrors mode_errors(const std::vector<float>& modes, std::size_t k, const
 // real paths (masked; no path gives a zero context and a flag) -> c; a two-layer MLP of
 // [h, c, has_path] (GroupNorm, LeakyReLU) -> K * T_F * 2 positions in units of
 // model.input_scale_m, and K logits.
+// Thread safety as Evaluator's: const calls (forward, predict, save) may run on any number
+// of threads at once; training and assignment need exclusive access.
 class Regressor {
  public:
   // A freshly initialised network; the same seed gives the same weights. Throws ParamError
@@ -150,6 +152,10 @@ class Regressor {
   const RegressorSettings& settings() const;
   const ModelSettings& inputs() const;
   std::size_t parameter_count() const;
+  // The benchmark setting trained for, as Evaluator::trained_setting (a file without the
+  // record loads as ModelSetting::unrecorded(), Argoverse 1).
+  const ModelSetting& trained_setting() const;
+  void set_trained_setting(const ModelSetting& setting);
 
   // modes [K, T_F, 2] (features' frame, metres) and their probabilities per sample, one
   // forward pass. Throws std::invalid_argument when a sample's T_P or P differs from the model's.
@@ -166,10 +172,11 @@ class Regressor {
   Forecast predict(const Scene& scene, const PredictionSample& sample, const CandidateSet& set) const;
 
   struct Impl;
-  Impl& impl() { return *impl_; }
-  const Impl& impl() const { return *impl_; }
 
  private:
+  friend class RegressorTrainer;  // trains the network in place
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
   explicit Regressor(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

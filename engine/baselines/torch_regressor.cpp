@@ -258,6 +258,7 @@ struct Regressor::Impl {
   ModelSettings inputs;
   RegressorNet net;
   std::string notes_json = "{}";
+  ModelSetting trained_setting;
 };
 
 Regressor::Regressor(const RegressorSettings& settings, const ModelSettings& inputs, std::uint64_t seed) {
@@ -278,6 +279,11 @@ Regressor& Regressor::operator=(Regressor&&) noexcept = default;
 const RegressorSettings& Regressor::settings() const { return impl_->settings; }
 const ModelSettings& Regressor::inputs() const { return impl_->inputs; }
 const std::string& Regressor::notes_json() const { return impl_->notes_json; }
+const ModelSetting& Regressor::trained_setting() const { return impl_->trained_setting; }
+void Regressor::set_trained_setting(const ModelSetting& setting) {
+  impl_->trained_setting = setting;
+  impl_->trained_setting.recorded = true;
+}
 
 std::size_t Regressor::parameter_count() const {
   std::size_t n = 0;
@@ -288,6 +294,7 @@ std::size_t Regressor::parameter_count() const {
 void Regressor::save(const std::string& path, const std::string& notes_json) const {
   nlohmann::json header = architecture_json(impl_->settings, impl_->inputs);
   header["format"] = "prime-regressor";
+  header["setting"] = nlohmann::json::parse(impl_->trained_setting.to_json());
   header["parameters"] = parameter_count();
   header["notes"] = nlohmann::json::parse(notes_json);
   write_model_container(path, kModelTag, header.dump(), evaluator_detail::serialize_module(*impl_->net));
@@ -301,6 +308,7 @@ Regressor Regressor::load(const std::string& path) {
   evaluator_detail::deserialize_module(*impl->net, c.payload, path);
   impl->net->eval();
   if (header.contains("notes")) impl->notes_json = header["notes"].dump();
+  impl->trained_setting = evaluator_detail::setting_from_header(c.header_json, path);
   Regressor r(std::move(impl));
   if (header.contains("parameters") && header["parameters"].is_number() &&
       header["parameters"].get<std::size_t>() != r.parameter_count())

@@ -3,6 +3,7 @@
 // torch_*.cpp files (library prime_evaluator), so code that scores or trains includes only
 // engine types here.
 #include "evaluator/features.h"
+#include "evaluator/model_setting.h"
 #include "evaluator/prediction.h"
 #include "evaluator/settings.h"
 
@@ -24,6 +25,11 @@ class ModelFileError : public std::runtime_error {
 // "model.hidden: file 128, expected 64" for every architecture tunable that differs.
 std::vector<std::string> architecture_differences(const ModelSettings& file, const ModelSettings& expected);
 
+// Thread safety: a const Evaluator may be shared by any number of threads; score,
+// score_batch and predict run the network in inference mode and change nothing (the web
+// server's workers share one this way). save and notes_json only read. Moving, assigning
+// or loading into an Evaluator, and training it (Trainer takes it by reference and changes
+// its weights), need the caller's exclusive access.
 class Evaluator {
  public:
   // A freshly initialised network; the same seed gives the same weights.
@@ -33,8 +39,9 @@ class Evaluator {
   Evaluator& operator=(Evaluator&&) noexcept;
 
   // Model files: a one-line format tag, a one-line JSON header (every model.* tunable, the
-  // parameter count, the payload size and checksum, free-form notes), then the weights.
-  // Throws ModelFileError.
+  // setting trained for, the parameter count, the payload size and checksum, free-form
+  // notes), then the weights. Throws ModelFileError. A file without a setting record loads
+  // with ModelSetting::unrecorded() (Argoverse 1).
   static Evaluator load(const std::string& path);
   // As load, but also throws ModelFileError naming each tunable that differs from expected.
   static Evaluator load(const std::string& path, const ModelSettings& expected);
@@ -45,6 +52,10 @@ class Evaluator {
 
   const ModelSettings& settings() const;
   std::size_t parameter_count() const;
+  // The benchmark setting the weights were trained for (saved with the model; a fresh
+  // network starts at the default, Argoverse 1). check_model_setting compares it.
+  const ModelSetting& trained_setting() const;
+  void set_trained_setting(const ModelSetting& setting);
 
   // Probabilities over the sample's candidates (SampleFeatures order), summing to 1. Empty
   // when the features have no candidate.
@@ -56,11 +67,12 @@ class Evaluator {
   Prediction predict(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
                      const PredictSettings& settings) const;
 
-  struct Impl;
-  Impl& impl() { return *impl_; }
-  const Impl& impl() const { return *impl_; }
+  struct Impl;  // torch_evaluator_impl.h
 
  private:
+  friend class Trainer;  // trains the network in place
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
   explicit Evaluator(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -66,6 +66,16 @@ ModelSettings settings_from_json(const std::string& text, const std::string& pat
   return ModelSettings::from(params);
 }
 
+ModelSetting setting_from_header(const std::string& header_json, const std::string& path) {
+  const nlohmann::json header = nlohmann::json::parse(header_json);
+  if (!header.contains("setting")) return ModelSetting::unrecorded();
+  try {
+    return ModelSetting::from_json(header["setting"].dump());
+  } catch (const std::invalid_argument& e) {
+    throw ModelFileError("model file " + path + " has a damaged setting record: " + e.what());
+  }
+}
+
 std::string serialize_module(torch::nn::Module& module) {
   torch::serialize::OutputArchive archive;
   module.save(archive);
@@ -108,12 +118,18 @@ Evaluator& Evaluator::operator=(Evaluator&&) noexcept = default;
 
 const ModelSettings& Evaluator::settings() const { return impl_->settings; }
 const std::string& Evaluator::notes_json() const { return impl_->notes_json; }
+const ModelSetting& Evaluator::trained_setting() const { return impl_->trained_setting; }
+void Evaluator::set_trained_setting(const ModelSetting& setting) {
+  impl_->trained_setting = setting;
+  impl_->trained_setting.recorded = true;
+}
 std::size_t Evaluator::parameter_count() const { return net::parameter_count(impl_->net); }
 
 void Evaluator::save(const std::string& path, const std::string& notes_json) const {
   nlohmann::json header;
   header["format"] = "prime-evaluator";
   header["model"] = nlohmann::json::parse(evaluator_detail::settings_json(impl_->settings));
+  header["setting"] = nlohmann::json::parse(impl_->trained_setting.to_json());
   header["parameters"] = parameter_count();
   header["notes"] = nlohmann::json::parse(notes_json);
   write_model_container(path, kModelTag, header.dump(), evaluator_detail::serialize_module(*impl_->net));
@@ -129,6 +145,7 @@ Evaluator Evaluator::load(const std::string& path) {
   evaluator_detail::deserialize_module(*impl->net, c.payload, path);
   impl->net->eval();
   if (header.contains("notes")) impl->notes_json = header["notes"].dump();
+  impl->trained_setting = evaluator_detail::setting_from_header(c.header_json, path);
   return Evaluator(std::move(impl));
 }
 

@@ -12,6 +12,7 @@ struct Evaluator::Impl {
   ModelSettings settings;
   net::PrimeNet net;
   std::string notes_json = "{}";
+  ModelSetting trained_setting;
 };
 
 namespace evaluator_detail {
@@ -20,6 +21,9 @@ namespace evaluator_detail {
 std::string settings_json(const ModelSettings& settings);
 ModelSettings settings_from_json(const std::string& json_object_text, const std::string& path);
 std::string serialize_module(torch::nn::Module& module);
+// The header's "setting" record, or ModelSetting::unrecorded() without one (ModelFileError
+// naming path when the record is damaged).
+ModelSetting setting_from_header(const std::string& header_json, const std::string& path);
 // Loads into module, checking that every parameter keeps its shape.
 void deserialize_module(torch::nn::Module& module, const std::string& bytes, const std::string& path);
 
