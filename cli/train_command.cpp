@@ -1,9 +1,10 @@
 // prime train: fit PRIME's learned evaluator E on the candidate sets of one or more
 // datasets. Features are computed once per run (the generator is deterministic), scenes
-// are split into training and validation per source (real, synthetic), and every epoch is
-// validated with minADE_K / minFDE_K / MR_K, checkpointed and logged as JSON.
-// --method regressor trains the learning-only baseline (baselines/regressor.h) instead, on
-// the same samples, with the same split, log and checkpoints.
+// are split into training and validation (--split: the committed scene-level split; else
+// per source, real and synthetic), and every epoch is validated with minADE_K / minFDE_K /
+// MR_K, checkpointed and logged as JSON. --method regressor trains the learning-only
+// baseline (baselines/regressor.h) instead, on the same samples, with the same split and
+// the same training run (run_training).
 #include "baselines/regressor.h"
 #include "commands.h"
 #include "evaluation.h"
@@ -22,6 +23,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -278,7 +280,7 @@ struct RunContext {
   SampleSettings sample_settings;
   GeneratorSettings generator;
   std::string out_path, checkpoint_path, log_path, command;
-  bool quiet = false;
+  bool quiet = false, resume = false;
   std::optional<FixedSplit> split;  // --split
 };
 
@@ -294,104 +296,181 @@ std::function<void(const TrainProgress&)> progress_bar(const RunContext& run, st
   };
 }
 
-int train_prime(const ParsedArgs& args, const RunContext& run) {
-  const EvaluatorSettings& settings = run.settings;
-  const ParamSet& params = run.params;
-  const std::string& out_path = run.out_path;
-  const std::string& checkpoint_path = run.checkpoint_path;
-  const std::string& log_path = run.log_path;
-  const std::string& command = run.command;
+// One method's side of a training run: PRIME's Trainer and the RegressorTrainer each
+// fill these in, and run_training does everything else the same way for both.
+template <class Example>
+struct MethodHooks {
+  std::string name;  // "prime", "regressor"
+  std::function<EpochStats(const std::vector<Example>&, std::size_t, const std::function<void(const TrainProgress&)>&)>
+      train_epoch;
+  // The method's fields of the epoch's log entry (val_loss, val_real, ...) and its summary
+  // for the epoch line.
+  std::function<std::pair<json, std::string>(const std::vector<Example>&)> validate;
+  std::function<void(const std::string&, std::size_t, const std::string&)> save_checkpoint;
+  std::function<std::pair<std::size_t, std::string>(const std::string&)> load_checkpoint;  // epochs done, log
+  std::function<void(const std::string&, const json&)> save_model;                          // path, notes
+  std::size_t parameters = 0;
+};
 
-  // Features once per run.
-  FeaturePass<TrainingExample> pass = feature_pass<TrainingExample>(
-      args, run.sample_settings, run.generator, run.quiet,
-      [&](const Scene& scene, const PredictionSample& sample, const CandidateSet& set) {
-        return make_training_example(scene, sample, set, settings.model);
-      });
-  const double feature_seconds = pass.seconds;
-  Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
-  const std::vector<TrainingExample>& train_set = parts.train;
-  const std::vector<TrainingExample>& val_set = parts.val;
+// The shared training run: resume from the checkpoint, then per epoch train (the learning
+// rate schedule is the trainers' shared step decay), validate, checkpoint, save the model
+// and the log. Checkpoints and models are written beside and renamed (model_file.h), so
+// a run killed at any moment resumes from its last whole epoch and, since every epoch's
+// order and augmentation are seeded by (train.seed, epoch), ends with the same weights as
+// an uninterrupted run.
+template <class Example>
+int run_training(const RunContext& run, const Split<Example>& parts, json log, const MethodHooks<Example>& method,
+                 const Clock::time_point run_start) {
   const json& split = parts.summary;
-
-  Evaluator model(settings.model, settings.train.seed);
-  model.set_trained_setting(ModelSetting::requested(params));
-  Trainer trainer(model, settings.train);
-  json log = {{"command", command},
-              {"data", pass.roots},
-              {"split", split},
-              {"feature_seconds", feature_seconds},
-              {"parameters", model.parameter_count()},
-              {"candidate_subsampling",
-               settings.train.max_candidates == 0
-                   ? std::string("none: every feasible candidate is scored in training")
-                   : "training scores at most " + std::to_string(settings.train.max_candidates) +
-                         " candidates per sample: the " + std::to_string(settings.train.keep_nearest) +
-                         " nearest the ground truth plus a uniform draw of the rest, redrawn every epoch; "
-                         "validation scores every candidate"},
-              {"augmentation",
-               {{"global_scaling", {settings.train.scale_min, settings.train.scale_max}},
-                {"drop", settings.train.drop_augmentation},
-                {"drop_rate_max", settings.train.drop_rate_max}}},
-              {"epochs", json::array()}};
-  json tunables = json::object();
-  for (const auto& spec : params.specs())
-    if (spec.name.rfind("model.", 0) == 0 || spec.name.rfind("train.", 0) == 0 || spec.name.rfind("predict.", 0) == 0 ||
-        spec.name == "metrics.miss_threshold_m")
-      tunables[spec.name] = params.get(spec.name);
-  log["tunables"] = tunables;
-
+  log["split"] = split;
+  log["parameters"] = method.parameters;
+  log["epochs"] = json::array();
   std::size_t first_epoch = 0;
-  if (args.has("resume") && std::filesystem::exists(checkpoint_path)) {
-    const Trainer::Resumed r = trainer.load_checkpoint(checkpoint_path);
-    first_epoch = r.epochs_done;
-    const json previous = json::parse(r.log_json);
+  if (run.resume && std::filesystem::exists(run.checkpoint_path)) {
+    const auto [epochs_done, log_json] = method.load_checkpoint(run.checkpoint_path);
+    first_epoch = epochs_done;
+    const json previous = json::parse(log_json);
     if (previous.contains("epochs")) log["epochs"] = previous["epochs"];
     log["resumed_at_epoch"] = first_epoch;
-    std::cerr << "train: resumed from " << checkpoint_path << " after epoch " << first_epoch << "\n";
-  } else if (args.has("resume")) {
-    std::cerr << "train: no checkpoint " << checkpoint_path << ": starting afresh\n";
+    std::cerr << "train: resumed from " << run.checkpoint_path << " after epoch " << first_epoch << "\n";
+  } else if (run.resume) {
+    std::cerr << "train: no checkpoint " << run.checkpoint_path << ": starting afresh\n";
   }
-
-  std::cerr << "train: " << train_set.size() << " training and " << val_set.size() << " validation samples ("
-            << split.dump() << "), " << model.parameter_count() << " parameters, features in "
-            << duration_text(feature_seconds) << "\n";
-  const PredictSettings predict = settings.predict;
-  for (std::size_t epoch = first_epoch; epoch < settings.train.epochs; ++epoch) {
-    const EpochStats stats = trainer.train_epoch(train_set, epoch, progress_bar(run, epoch));
+  std::cerr << "train: " << (method.name == "prime" ? "" : method.name + ", ") << parts.train.size() << " training and "
+            << parts.val.size() << " validation samples (" << split.dump() << "), " << method.parameters
+            << " parameters, features in " << duration_text(log.value("feature_seconds", 0.0)) << "\n";
+  std::size_t samples_trained = 0;
+  for (std::size_t epoch = first_epoch; epoch < run.settings.train.epochs; ++epoch) {
+    const auto epoch_start = Clock::now();
+    const EpochStats stats = method.train_epoch(parts.train, epoch, progress_bar(run, epoch));
     const auto val_start = Clock::now();
-    const ValidationResult v = trainer.validate(val_set, predict, MetricSettings::from(run.params).miss_threshold_m);
+    auto [fields, summary] = method.validate(parts.val);
     const double val_seconds = std::chrono::duration<double>(Clock::now() - val_start).count();
     json entry = {{"epoch", epoch + 1},
                   {"learning_rate", stats.learning_rate},
                   {"train_loss", stats.loss},
                   {"train_samples", stats.samples},
-                  {"train_candidates_per_sample", stats.samples ? static_cast<double>(stats.candidates) / static_cast<double>(stats.samples) : 0.0},
                   {"train_seconds", stats.seconds},
                   {"train_samples_per_s", stats.samples_per_s},
-                  {"val_loss", v.loss},
-                  {"val_seconds", val_seconds},
-                  {"val_real", metrics_json(val_set, v.errors, false, predict.k)},
-                  {"val_synthetic", metrics_json(val_set, v.errors, true, predict.k)}};
+                  {"val_seconds", val_seconds}};
+    if (stats.candidates > 0)
+      entry["train_candidates_per_sample"] = static_cast<double>(stats.candidates) / static_cast<double>(std::max<std::size_t>(1, stats.samples));
+    for (auto& [key, value] : fields.items()) entry[key] = value;
     log["epochs"].push_back(entry);
-    const std::string K = std::to_string(predict.k);
+    method.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
+    method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}});
+    // End to end: the epoch's training samples over everything the epoch took (training,
+    // validation, checkpoint and model files); the run's figure adds the feature pass.
+    samples_trained += stats.samples;
+    const double epoch_seconds = std::chrono::duration<double>(Clock::now() - epoch_start).count();
+    const double run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+    log["epochs"].back()["epoch_seconds"] = epoch_seconds;
+    log["epochs"].back()["end_to_end_samples_per_s"] = static_cast<double>(stats.samples) / epoch_seconds;
+    log["run_seconds"] = run_seconds;
+    log["run_samples_per_s"] = static_cast<double>(samples_trained) / run_seconds;
+    write_json(run.log_path, log);
     if (!run.quiet) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "epoch %zu: train loss %.4f, val loss %.4f, minADE%s/minFDE%s/MR%s real %s synthetic %s (%.0f s)\n",
-                 epoch + 1, stats.loss, v.loss, K.c_str(), K.c_str(), K.c_str(), metrics_text(entry["val_real"], K).c_str(),
-                 metrics_text(entry["val_synthetic"], K).c_str(), stats.seconds + val_seconds);
-    trainer.save_checkpoint(checkpoint_path, epoch + 1, log.dump());
-    json notes = {{"command", command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}};
-    model.save(out_path, notes.dump());
-    write_json(log_path, log);
+    std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end)\n", epoch + 1, stats.loss,
+                 summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds);
   }
-  std::cerr << "train: wrote " << out_path << ", " << log_path << " and " << checkpoint_path << "\n";
+  std::cerr << "train: wrote " << run.out_path << ", " << run.log_path << " and " << run.checkpoint_path << "\n";
   return 0;
+}
+
+// Everything both methods log about the run before its first epoch.
+json run_log(const RunContext& run, const std::vector<std::string>& roots, double feature_seconds,
+             const std::vector<std::string>& tunable_prefixes) {
+  const TrainSettings& t = run.settings.train;
+  json log = {{"command", run.command},
+              {"data", roots},
+              {"setting", json::parse(ModelSetting::requested(run.params).to_json())},
+              {"feature_seconds", feature_seconds},
+              {"augmentation",
+               {{"global_scaling", {t.scale_min, t.scale_max}}, {"drop", t.drop_augmentation}, {"drop_rate_max", t.drop_rate_max}}}};
+  json tunables = json::object();
+  for (const auto& spec : run.params.specs()) {
+    bool logged = spec.name == "metrics.miss_threshold_m" || spec.name.rfind("sample.", 0) == 0 || spec.name == "sampling.dt";
+    for (const auto& prefix : tunable_prefixes) logged = logged || spec.name.rfind(prefix, 0) == 0;
+    if (logged) tunables[spec.name] = run.params.get(spec.name);
+  }
+  log["tunables"] = tunables;
+  return log;
+}
+
+int train_prime(const ParsedArgs& args, const RunContext& run) {
+  const auto run_start = Clock::now();
+  const EvaluatorSettings& settings = run.settings;
+  // Features once per run: the generator is deterministic, so every epoch reuses each
+  // sample's candidate set and features; only subsampling and augmentation are redrawn.
+  // One network sees one time grid: samples of scenes at another rate (until they are
+  // resampled to the setting's step) are counted and left out.
+  const ModelSetting setting = ModelSetting::requested(run.params);
+  const auto grid_history = static_cast<std::size_t>(std::llround(setting.history_s / setting.step_s));
+  const auto grid_future = static_cast<std::size_t>(std::llround(setting.future_s / setting.step_s));
+  std::size_t other_grid = 0;
+  FeaturePass<TrainingExample> pass = feature_pass<TrainingExample>(
+      args, run.sample_settings, run.generator, run.quiet,
+      [&](const Scene& scene, const PredictionSample& sample, const CandidateSet& set) -> std::optional<TrainingExample> {
+        if (sample.history_steps != grid_history || sample.future_steps != grid_future) {
+          ++other_grid;
+          return std::nullopt;
+        }
+        return make_training_example(scene, sample, set, settings.model);
+      });
+  if (other_grid > 0)
+    std::cerr << "train: " << other_grid << " samples skipped: their scene's time step gives another number of steps than "
+              << grid_history << " + " << grid_future << " (the setting's grid)\n";
+  Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
+
+  Evaluator model(settings.model, settings.train.seed);
+  model.set_trained_setting(ModelSetting::requested(run.params));
+  Trainer trainer(model, settings.train);
+  json log = run_log(run, pass.roots, pass.seconds, {"model.", "train.", "predict."});
+  log["samples_skipped_other_steps"] = other_grid;
+  log["candidate_subsampling"] =
+      settings.train.max_candidates == 0
+          ? std::string("none: every feasible candidate is scored in training")
+          : "training scores at most " + std::to_string(settings.train.max_candidates) + " candidates per sample: the " +
+                std::to_string(settings.train.keep_nearest) +
+                " nearest the ground truth plus a uniform draw of the rest, redrawn every epoch; validation scores every "
+                "candidate";
+
+  const PredictSettings predict = settings.predict;
+  const double miss_threshold = MetricSettings::from(run.params).miss_threshold_m;
+  const std::string K = std::to_string(predict.k);
+  MethodHooks<TrainingExample> hooks;
+  hooks.name = "prime";
+  hooks.parameters = model.parameter_count();
+  hooks.train_epoch = [&](const auto& train, std::size_t epoch, const auto& progress) {
+    return trainer.train_epoch(train, epoch, progress);
+  };
+  hooks.validate = [&](const std::vector<TrainingExample>& val) {
+    const ValidationResult v = trainer.validate(val, predict, miss_threshold);
+    json fields = {{"val_loss", v.loss},
+                   {"val_real", metrics_json(val, v.errors, false, predict.k)},
+                   {"val_synthetic", metrics_json(val, v.errors, true, predict.k)}};
+    char line[256];
+    std::snprintf(line, sizeof line, "val loss %.4f, minADE%s/minFDE%s/MR%s real %s synthetic %s", v.loss, K.c_str(),
+                  K.c_str(), K.c_str(), metrics_text(fields["val_real"], K).c_str(),
+                  metrics_text(fields["val_synthetic"], K).c_str());
+    return std::make_pair(fields, std::string(line));
+  };
+  hooks.save_checkpoint = [&](const std::string& path, std::size_t done, const std::string& log_json) {
+    trainer.save_checkpoint(path, done, log_json);
+  };
+  hooks.load_checkpoint = [&](const std::string& path) {
+    const Trainer::Resumed r = trainer.load_checkpoint(path);
+    return std::make_pair(r.epochs_done, r.log_json);
+  };
+  hooks.save_model = [&](const std::string& path, const json& notes) { model.save(path, notes.dump()); };
+  return run_training(run, parts, log, hooks, run_start);
 }
 
 // The learning-only baseline on exactly PRIME's samples: a sample enters only where PRIME
 // would train on it too (feasible candidates and ground truth), so both models see the
-// same data and validation_scenes picks the same scenes.
+// same data and the same split.
 int train_regressor(const ParsedArgs& args, const RunContext& run) {
+  const auto run_start = Clock::now();
   const EvaluatorSettings& settings = run.settings;
   RegressorSettings rs = RegressorSettings::from(run.params);
   std::optional<std::pair<std::size_t, std::size_t>> shape;  // (T_P, T_F) of the first sample
@@ -417,92 +496,64 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
     std::cerr << "train: " << other_shape << " samples skipped: their history or horizon has another number of steps than "
               << rs.history_steps << " + " << rs.future_steps << "\n";
   Split<RegressorExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
-  const json& split = parts.summary;
 
   Regressor model(rs, settings.model, settings.train.seed);
   model.set_trained_setting(ModelSetting::requested(run.params));
   RegressorTrainer trainer(model, settings.train);
-  json log = {{"method", "regressor"},
-              {"command", run.command},
-              {"data", pass.roots},
-              {"split", split},
-              {"samples_skipped_other_steps", other_shape},
-              {"feature_seconds", pass.seconds},
-              {"parameters", model.parameter_count()},
-              {"history_steps", rs.history_steps},
-              {"future_steps", rs.future_steps},
-              {"samples",
-               "the samples PRIME trains on (feasible candidates and ground truth), so both models see the same data and "
-               "the same validation scenes; paths: the first model.max_paths searched reference paths, reachable or not"},
-              {"loss",
-               "winner-takes-all: the mode with the smallest ADE takes a smooth-L1 loss on its positions (in m, mean "
-               "over valid coordinates, regressor.smooth_l1_beta; epsilon-relaxed: the winner weighs 1 - "
-               "regressor.relaxed_wta, the other modes share regressor.relaxed_wta), plus "
-               "regressor.classification_weight times the cross-entropy of the probability head towards the winner; "
-               "train_loss and val_loss are means per sample"},
-              {"augmentation",
-               {{"global_scaling", {settings.train.scale_min, settings.train.scale_max}},
-                {"drop", settings.train.drop_augmentation},
-                {"drop_rate_max", settings.train.drop_rate_max}}},
-              {"epochs", json::array()}};
-  json tunables = json::object();
-  for (const auto& spec : run.params.specs())
-    if (spec.name.rfind("model.", 0) == 0 || spec.name.rfind("train.", 0) == 0 || spec.name.rfind("regressor.", 0) == 0 ||
-        spec.name == "metrics.miss_threshold_m")
-      tunables[spec.name] = run.params.get(spec.name);
-  log["tunables"] = tunables;
+  json log = run_log(run, pass.roots, pass.seconds, {"model.", "train.", "regressor."});
+  log["method"] = "regressor";
+  log["samples_skipped_other_steps"] = other_shape;
+  log["history_steps"] = rs.history_steps;
+  log["future_steps"] = rs.future_steps;
+  log["samples"] =
+      "the samples PRIME trains on (feasible candidates and ground truth), so both models see the same data and "
+      "the same validation scenes; paths: the first model.max_paths searched reference paths, reachable or not";
+  log["loss"] =
+      "winner-takes-all: the mode with the smallest ADE takes a smooth-L1 loss on its positions (in m, mean "
+      "over valid coordinates, regressor.smooth_l1_beta; epsilon-relaxed: the winner weighs 1 - "
+      "regressor.relaxed_wta, the other modes share regressor.relaxed_wta), plus "
+      "regressor.classification_weight times the cross-entropy of the probability head towards the winner; "
+      "train_loss and val_loss are means per sample";
 
-  std::size_t first_epoch = 0;
-  if (args.has("resume") && std::filesystem::exists(run.checkpoint_path)) {
-    const RegressorTrainer::Resumed r = trainer.load_checkpoint(run.checkpoint_path);
-    first_epoch = r.epochs_done;
-    const json previous = json::parse(r.log_json);
-    if (previous.contains("epochs")) log["epochs"] = previous["epochs"];
-    log["resumed_at_epoch"] = first_epoch;
-    std::cerr << "train: resumed from " << run.checkpoint_path << " after epoch " << first_epoch << "\n";
-  } else if (args.has("resume")) {
-    std::cerr << "train: no checkpoint " << run.checkpoint_path << ": starting afresh\n";
-  }
-
-  std::cerr << "train: regressor, " << parts.train.size() << " training and " << parts.val.size() << " validation samples ("
-            << split.dump() << "), " << model.parameter_count() << " parameters, features in "
-            << duration_text(pass.seconds) << "\n";
   const double miss_threshold = MetricSettings::from(run.params).miss_threshold_m;
   const std::string K = std::to_string(rs.modes);
-  for (std::size_t epoch = first_epoch; epoch < settings.train.epochs; ++epoch) {
-    const EpochStats stats = trainer.train_epoch(parts.train, epoch, progress_bar(run, epoch));
-    const auto val_start = Clock::now();
-    const RegressorTrainer::Validation v = trainer.validate(parts.val, miss_threshold);
-    const double val_seconds = std::chrono::duration<double>(Clock::now() - val_start).count();
-    json entry = {{"epoch", epoch + 1},
-                  {"learning_rate", stats.learning_rate},
-                  {"train_loss", stats.loss},
-                  {"train_samples", stats.samples},
-                  {"train_seconds", stats.seconds},
-                  {"train_samples_per_s", stats.samples_per_s},
-                  {"val_loss", v.loss},
-                  {"val_regression_loss", v.regression},
-                  {"val_classification_loss", v.classification},
-                  {"val_seconds", val_seconds},
-                  {"val_real", metrics_json(parts.val, v.errors, false, rs.modes)},
-                  {"val_synthetic", metrics_json(parts.val, v.errors, true, rs.modes)}};
-    log["epochs"].push_back(entry);
-    if (!run.quiet) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "epoch %zu: train loss %.4f, val loss %.4f (regression %.4f, classification %.4f), minADE%s/minFDE%s/MR%s real %s synthetic %s (%.0f s)\n",
-                 epoch + 1, stats.loss, v.loss, v.regression, v.classification, K.c_str(), K.c_str(), K.c_str(), metrics_text(entry["val_real"], K).c_str(),
-                 metrics_text(entry["val_synthetic"], K).c_str(), stats.seconds + val_seconds);
-    trainer.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
-    json notes = {{"method", "regressor"}, {"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}};
-    model.save(run.out_path, notes.dump());
-    write_json(run.log_path, log);
-  }
-  std::cerr << "train: wrote " << run.out_path << ", " << run.log_path << " and " << run.checkpoint_path << "\n";
-  return 0;
+  MethodHooks<RegressorExample> hooks;
+  hooks.name = "regressor";
+  hooks.parameters = model.parameter_count();
+  hooks.train_epoch = [&](const auto& train, std::size_t epoch, const auto& progress) {
+    return trainer.train_epoch(train, epoch, progress);
+  };
+  hooks.validate = [&](const std::vector<RegressorExample>& val) {
+    const RegressorTrainer::Validation v = trainer.validate(val, miss_threshold);
+    json fields = {{"val_loss", v.loss},
+                   {"val_regression_loss", v.regression},
+                   {"val_classification_loss", v.classification},
+                   {"val_real", metrics_json(val, v.errors, false, rs.modes)},
+                   {"val_synthetic", metrics_json(val, v.errors, true, rs.modes)}};
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "val loss %.4f (regression %.4f, classification %.4f), minADE%s/minFDE%s/MR%s real %s synthetic %s",
+                  v.loss, v.regression, v.classification, K.c_str(), K.c_str(), K.c_str(),
+                  metrics_text(fields["val_real"], K).c_str(), metrics_text(fields["val_synthetic"], K).c_str());
+    return std::make_pair(fields, std::string(line));
+  };
+  hooks.save_checkpoint = [&](const std::string& path, std::size_t done, const std::string& log_json) {
+    trainer.save_checkpoint(path, done, log_json);
+  };
+  hooks.load_checkpoint = [&](const std::string& path) {
+    const RegressorTrainer::Resumed r = trainer.load_checkpoint(path);
+    return std::make_pair(r.epochs_done, r.log_json);
+  };
+  hooks.save_model = [&](const std::string& path, json notes) {
+    notes["method"] = "regressor";
+    model.save(path, notes.dump());
+  };
+  return run_training(run, parts, log, hooks, run_start);
 }
 
 int train(const ParsedArgs& args) {
   start_torch_program(args);
-  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, std::nullopt};
+  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, std::nullopt};
   if (const auto e = args.get("epochs")) {
     try {
       run.params.set("train.epochs", std::stod(*e));
@@ -524,6 +575,7 @@ int train(const ParsedArgs& args) {
           .string());
   run.quiet = args.has("quiet");
   run.split = fixed_split(args);
+  run.resume = args.has("resume");
   run.command = "prime train";
   for (const auto& [name, values] : args.values_)
     for (const auto& v : values) run.command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
