@@ -1,5 +1,6 @@
 // prime: the PRIME workbench command line. `prime --help` lists the subcommands.
 #include "commands.h"
+#include "model_args.h"
 
 #include <iostream>
 #include <string>
@@ -25,6 +26,7 @@ void print_overview(const std::vector<prime::cli::CommandSpec>& commands, std::o
     out << "  " << c.name << std::string(c.name.size() < 14 ? 14 - c.name.size() : 1, ' ')
         << c.summary << "\n";
   }
+  out << "\n" << prime::cli::settings_help();
 }
 
 }  // namespace

@@ -37,4 +37,8 @@ Evaluator load_model_for(const std::string& path, const ParamSet& params);
 // The same for the regressor baseline (--regressor).
 Regressor load_regressor_for(const std::string& path, const ParamSet& params);
 
+// For `prime --help`: every --setting with its lengths and the shipped model files that
+// `--setting NAME` picks by default (and whether they are there).
+std::string settings_help();
+
 }  // namespace prime::cli

@@ -1,6 +1,9 @@
 // Only this file of the command line touches torch directly (thread count).
 #include "model_args.h"
 
+#include "params/catalog.h"
+#include "scene/samples.h"
+
 #include <torch/torch.h>
 
 #include <malloc.h>
@@ -76,6 +79,34 @@ Evaluator load_model_for(const std::string& path, const ParamSet& params) {
     throw ModelFileError("model file " + path + " has another architecture: " + why);
   }
   return model;
+}
+
+std::string settings_help() {
+  std::string out = "settings (--setting NAME, default av1; a model refuses another setting than its own):\n";
+  for (const std::string name : {"av1", "av2", "interaction"}) {
+    SampleSettings preset;
+    try {
+      preset = SampleSettings::preset(name);
+    } catch (const ParamError&) {
+      continue;  // not a preset of this build
+    }
+    ModelSetting setting;
+    setting.history_s = preset.history_s;
+    setting.future_s = preset.future_s;
+    ParamSet params = default_params();
+    params.set("sample.history_s", preset.history_s);
+    params.set("sample.future_s", preset.future_s);
+    std::string models;
+    for (const ModelKind kind : {ModelKind::Prime, ModelKind::Regressor}) {
+      const std::string path = resolve_model_path(std::nullopt, params, kind);
+      models += std::string(models.empty() ? "" : ", ") + std::filesystem::path(path).filename().string() +
+                (std::filesystem::exists(path) ? "" : " (not shipped)");
+    }
+    out += "  " + name + std::string(name.size() < 12 ? 12 - name.size() : 1, ' ') + setting.describe().substr(name.size() + 2);
+    out.pop_back();  // the describe() parenthesis
+    out += "; models " + models + "\n";
+  }
+  return out;
 }
 
 Regressor load_regressor_for(const std::string& path, const ParamSet& params) {

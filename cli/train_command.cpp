@@ -281,6 +281,7 @@ struct RunContext {
   GeneratorSettings generator;
   std::string out_path, checkpoint_path, log_path, command;
   bool quiet = false, resume = false;
+  std::size_t validate_every = 1;  // --validate-every
   std::optional<FixedSplit> split;  // --split
 };
 
@@ -344,7 +345,11 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     const auto epoch_start = Clock::now();
     const EpochStats stats = method.train_epoch(parts.train, epoch, progress_bar(run, epoch));
     const auto val_start = Clock::now();
-    auto [fields, summary] = method.validate(parts.val);
+    // Validation scores every candidate of every validation sample: on big sets it costs a
+    // good part of an epoch, so --validate-every N skips it between (never on the last).
+    const bool validate_now = (epoch + 1) % run.validate_every == 0 || epoch + 1 == run.settings.train.epochs;
+    auto [fields, summary] = validate_now ? method.validate(parts.val)
+                                          : std::make_pair(json::object(), std::string("not validated this epoch"));
     const double val_seconds = std::chrono::duration<double>(Clock::now() - val_start).count();
     json entry = {{"epoch", epoch + 1},
                   {"learning_rate", stats.learning_rate},
@@ -553,7 +558,7 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
 
 int train(const ParsedArgs& args) {
   start_torch_program(args);
-  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, std::nullopt};
+  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, 1, std::nullopt};
   if (const auto e = args.get("epochs")) {
     try {
       run.params.set("train.epochs", std::stod(*e));
@@ -576,6 +581,14 @@ int train(const ParsedArgs& args) {
   run.quiet = args.has("quiet");
   run.split = fixed_split(args);
   run.resume = args.has("resume");
+  if (const auto every = args.get("validate-every")) {
+    try {
+      run.validate_every = std::stoul(*every);
+    } catch (const std::exception&) {
+      run.validate_every = 0;
+    }
+    if (run.validate_every == 0) throw UsageError("--validate-every expects a count of at least 1, got '" + *every + "'");
+  }
   run.command = "prime train";
   for (const auto& [name, values] : args.values_)
     for (const auto& v : values) run.command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
@@ -602,6 +615,7 @@ std::vector<CommandSpec> train_commands() {
                          "train on the scenes of this list of --split-file, validate every epoch on the other list's "
                          "(scenes in neither are split by train.val_fraction as without --split)"},
                         {"split-file", "PATH", "scene-level split (default samples/splits/shared_data.json)"},
+                        {"validate-every", "N", "validate every N epochs and after the last (default 1: every epoch)"},
                         {"limit-scenes", "N", "use at most N scenes of each dataset folder"},
                         {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
                         {"quiet", "", "no progress bar"}}),
