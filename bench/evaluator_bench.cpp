@@ -105,6 +105,37 @@ void BM_EvaluatorTraining(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluatorTraining)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
+// The training run's whole epoch (what `prime train` does per epoch once the features are
+// cached): the network's training step over 64 samples as above, then validation of 16
+// held-out samples scoring every candidate, then the checkpoint file. samples_per_s is the
+// end-to-end figure of the training log (end_to_end_samples_per_s), to set beside
+// BM_EvaluatorTraining's network-only one; network_share is the fraction of the epoch the
+// training step takes.
+void BM_TrainingRunEpoch(benchmark::State& state) {
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  const BenchData& d = bench_data();
+  std::vector<TrainingExample> train, val;
+  for (std::size_t i = 0; train.size() < 64; ++i) train.push_back(d.examples[i % d.examples.size()]);
+  for (std::size_t i = 0; val.size() < 16; ++i) val.push_back(d.examples[(d.examples.size() - 1 - i) % d.examples.size()]);
+  Evaluator model(ModelSettings{}, 1);
+  Trainer trainer(model, TrainSettings{});
+  const std::string checkpoint = (std::filesystem::temp_directory_path() / "evaluator_bench.checkpoint").string();
+  std::size_t epoch = 0;
+  double network_seconds = 0.0, total_seconds = 0.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const EpochStats stats = trainer.train_epoch(train, epoch);
+    benchmark::DoNotOptimize(trainer.validate(val, PredictSettings{}, 2.0));
+    trainer.save_checkpoint(checkpoint, ++epoch, "{}");
+    network_seconds += stats.seconds;
+    total_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  std::filesystem::remove(checkpoint);
+  state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["network_share"] = total_seconds > 0 ? network_seconds / total_seconds : 0.0;
+}
+BENCHMARK(BM_TrainingRunEpoch)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
 }  // namespace
 
 int main(int argc, char** argv) {

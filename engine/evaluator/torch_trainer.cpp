@@ -156,14 +156,23 @@ ValidationResult Trainer::validate(const std::vector<TrainingExample>& val, cons
   ValidationResult out;
   const Evaluator& model = impl_->model;
   const std::size_t micro = std::max<std::size_t>(1, impl_->settings.micro_batch);
+  // Batches of similar candidate counts: a batch is padded to its largest set, and
+  // validation scores every candidate, so mixing a set of 2,000 with sets of 50 would
+  // pay for 2,000 in each. Padded candidates are masked, so the scores do not change.
+  std::vector<std::size_t> order(val.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return val[a].features.num_candidates < val[b].features.num_candidates;
+  });
+  out.errors.resize(val.size());
   double loss_sum = 0.0;
-  for (std::size_t first = 0; first < val.size(); first += micro) {
-    const std::size_t last = std::min(val.size(), first + micro);
+  for (std::size_t first = 0; first < order.size(); first += micro) {
+    const std::size_t last = std::min(order.size(), first + micro);
     std::vector<const SampleFeatures*> ptrs;
-    for (std::size_t i = first; i < last; ++i) ptrs.push_back(&val[i].features);
+    for (std::size_t i = first; i < last; ++i) ptrs.push_back(&val[order[i]].features);
     const auto scores = model.score_batch(ptrs);
     for (std::size_t i = first; i < last; ++i) {
-      const TrainingExample& ex = val[i];
+      const TrainingExample& ex = val[order[i]];
       const std::vector<float>& gamma = scores[i - first];
       const std::vector<float> psi = soft_labels(ex.distance, impl_->settings.tau);
       double ce = 0.0;
@@ -174,7 +183,7 @@ ValidationResult Trainer::validate(const std::vector<TrainingExample>& val, cons
       std::vector<double> score(gamma.begin(), gamma.end());
       for (std::size_t n = 0; n < endpoints.size(); ++n) endpoints[n] = ex.features.endpoint(n);
       const auto picked = greedy_nms(endpoints, score, predict.k, predict.nms_threshold_m);
-      out.errors.push_back(forecast_errors(ex, picked, miss_threshold_m));
+      out.errors[order[i]] = forecast_errors(ex, picked, miss_threshold_m);
     }
   }
   out.loss = val.empty() ? 0.0 : loss_sum / static_cast<double>(val.size());
