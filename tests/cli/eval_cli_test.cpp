@@ -161,7 +161,9 @@ namespace {
 TEST(PrimeCliEval, AnAv2SubmissionScoresExactlyLikeThePredictionsItWasWrittenFrom) {
   const fs::path dir = scratch_dir("eval_submission");
   const std::string file = (dir / "submission.parquet").string();
-  const std::string common = "eval --data " + kSamples + " --model " + kModel + " --setting av2 --limit 6 --baselines cv";
+  // The AV2 setting's own model: the AV1 one refuses a 6 s horizon.
+  const std::string common = "eval --data " + kSamples + " --model " + std::string(PRIME_SOURCE_DIR) +
+                             "/samples/model/prime_av2.pt --setting av2 --limit 6 --baselines cv";
   const json written = run_json(common + " --submission " + file + " --json");
   ASSERT_TRUE(fs::exists(file));
   const json scored = run_json(common + " --import " + file + " --import-name submitted --json");
