@@ -89,7 +89,7 @@ int eval(const ParsedArgs& args) {
   const ParamSet params = params_from_args(args);
   const std::string root = args.require("data");
   std::vector<std::string> methods = method_list(args.get("baselines").value_or("cv,ranker"));
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
   const io::DatasetIndex index = index_or_fail(root);
   SampleFilter filter = filter_from_args(args);

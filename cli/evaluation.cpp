@@ -16,8 +16,8 @@ BaselineModels load_baselines(const ParsedArgs& args, const std::vector<std::str
   BaselineModels out;
   const auto uses = [&](const char* m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
   if (uses("regressor")) {
-    out.regressor_path = resolve_model_path(args.get("regressor"), "regressor.pt");
-    out.regressor.emplace(Regressor::load(*out.regressor_path));
+    out.regressor_path = resolve_model_path(args.get("regressor"), params, ModelKind::Regressor);
+    out.regressor.emplace(load_regressor_for(*out.regressor_path, params));
   }
   // NN+map's library holds clean tracks, as a model's training data would.
   if (uses("nn")) out.nn.emplace(pipeline::build_nn_library(index, filter, params, settings));

@@ -90,7 +90,7 @@ int tracking(const ParsedArgs& args) {
     }
     if (used == 0 || used != text->size()) throw UsageError("--seed expects a non-negative integer, got '" + *text + "'");
   }
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
   const io::DatasetIndex index = index_or_fail(root);
   SampleFilter filter = filter_from_args(args);
@@ -210,7 +210,7 @@ int ablation(const ParsedArgs& args) {
   const std::vector<std::string> paths = split_list(args.require("models"));
   if (paths.empty()) throw UsageError("--models expects a comma-separated list of model files");
   std::vector<Evaluator> models;
-  for (const auto& p : paths) models.push_back(Evaluator::load(p));
+  for (const auto& p : paths) models.push_back(load_model_for(p, params));
   const io::DatasetIndex index = index_or_fail(root);
   SampleFilter filter = filter_from_args(args);
   apply_held_out(args, filter, models.front().notes_json(), paths.front());

@@ -369,7 +369,7 @@ int render(const ParsedArgs& args) {
   // what PRIME predicted; only when that file is absent does it fall back to the
   // candidates alone.
   const bool model_needed = args.has("model") || wants_model(options.layers) || args.has("failures") || args.has("compare");
-  const std::string model_path = resolve_model_path(args.get("model"));
+  const std::string model_path = resolve_model_path(args.get("model"), params);
   if (model_needed || (!args.has("layers") && std::filesystem::exists(model_path))) {
     start_torch_program(args);
     model.emplace(load_model_for(model_path, params));

@@ -3,6 +3,9 @@
 #include "cli_runner.h"
 
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -161,22 +164,41 @@ namespace {
 TEST(PrimeCliEval, AnAv2SubmissionScoresExactlyLikeThePredictionsItWasWrittenFrom) {
   const fs::path dir = scratch_dir("eval_submission");
   const std::string file = (dir / "submission.parquet").string();
-  const std::string common = "eval --data " + kSamples + " --model " + kModel + " --setting av2 --limit 6 --baselines cv";
-  const json written = run_json(common + " --submission " + file + " --json");
+  const std::string records = (dir / "imported.jsonl").string();
+  // The AV2 setting's own model: the AV1 one refuses a 6 s horizon.
+  const std::string common = "eval --data " + kSamples + " --model " + std::string(PRIME_SOURCE_DIR) +
+                             "/samples/model/prime_av2.pt --setting av2 --limit 6 --baselines cv";
+  run_json(common + " --submission " + file + " --json");
   ASSERT_TRUE(fs::exists(file));
-  const json scored = run_json(common + " --import " + file + " --import-name submitted --json");
-  EXPECT_EQ(scored["imported_missing"], 0);
-  // Parquet keeps every double: the submission's numbers are PRIME's own.
-  EXPECT_EQ(scored["methods"]["submitted"], written["methods"]["prime"]);
-
+  const json scored = run_json(common + " --import " + file + " --import-name submitted --per-sample " + records + " --json");
+  // The single-agent challenge file holds the focal track of each scenario: every other
+  // scored agent is missing from it, and every focal one scores exactly as PRIME did
+  // (parquet keeps every double).
+  std::size_t imported = 0, missing = 0;
+  std::set<std::string> scenarios;
+  std::ifstream in(records);
+  for (std::string line; std::getline(in, line);) {
+    const json r = json::parse(line);
+    if (r["imported_missing"].get<bool>()) {
+      ++missing;
+      continue;
+    }
+    ++imported;
+    EXPECT_TRUE(scenarios.insert(r["scene"].get<std::string>()).second) << "two forecasts for " << r["scene"];
+    json submitted = r["methods"]["submitted"], prime = r["methods"]["prime"];
+    EXPECT_EQ(submitted, prime) << line;
+  }
+  EXPECT_GT(imported, 0u);
+  EXPECT_GT(missing, 0u);  // the samples' scenes have scored agents beside the focal one
+  EXPECT_EQ(scored["imported_missing"], missing);
 }
 
 TEST(PrimeCliEval, ALongLogCannotBeWrittenAsAnAv2Submission) {
   PRIME_REQUIRE_SHARED_DATA(data);
   // An NGSIM log has several windows per (scenario, track); a submission holds one.
   const fs::path dir = scratch_dir("eval_submission_log");
-  const CliRun several = run_prime("eval --data " + data.string() + " --model " + kModel +
-                                   " --scenes USA_US101-24_2_T-1 --limit 40 --baselines cv --submission " +
+  const CliRun several = run_prime("eval --data " + data.string() + " --model " + std::string(PRIME_SOURCE_DIR) +
+                                   "/samples/model/prime_av2.pt --setting av2 --scenes USA_US101-24_2_T-1 --limit 40 --baselines cv --submission " +
                                    (dir / "s.parquet").string());
   EXPECT_EQ(several.status, 2) << several.err;
   EXPECT_NE(several.err.find("one forecast per (scenario, track)"), std::string::npos) << several.err;

@@ -101,9 +101,16 @@ TEST(PrimeCliEval, FallbacksToCvAreCountedByMethodAndSourceAndNamed) {
 
 TEST(PrimeCliSettings, TheInteractionSettingIsOneSecondObservedAndThreePredicted) {
   const auto ids = scene_ids();
-  const json r = run_json("eval --data " + kSamples + " --model " + kModel + " --setting interaction --baselines cv --limit 3 --json");
-  EXPECT_DOUBLE_EQ(r["setting"]["history_s"].get<double>(), 1.0);
-  EXPECT_DOUBLE_EQ(r["setting"]["future_s"].get<double>(), 3.0);
+  // No PRIME model is shipped for this setting: the AV1 one is refused, and the refusal names
+  // the preset's horizons.
+  const CliRun refused = run_prime("eval --data " + kSamples + " --model " + kModel + " --setting interaction --limit 3");
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.err.find("interaction (1 s observed + 3 s future, 0.1 s steps)"), std::string::npos) << refused.err;
+  // The generator takes the setting as it is: its coverage report states the horizons.
+  const json stats = run_json("generate --stats --data " + kSamples + " --setting interaction --limit 3 --json");
+  ASSERT_FALSE(stats.is_discarded());
+  EXPECT_DOUBLE_EQ(stats["setting"]["history_s"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(stats["setting"]["future_s"].get<double>(), 3.0);
   const CliRun bad = run_prime("generate --data " + kSamples + " --scene " + ids[0] + " --setting av3");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("interaction"), std::string::npos) << bad.err;
