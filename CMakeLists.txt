@@ -15,6 +15,16 @@ if(PRIME_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer harnesses (fuzz/, scripts/fuzz.sh): everything gets coverage instrumentation and
+# ASan + UBSan; only the harnesses link the fuzzer's main.
+option(PRIME_FUZZ "Build the libFuzzer harnesses in fuzz/ with ASan + UBSan (clang only)" OFF)
+if(PRIME_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PRIME_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14); scripts/fuzz.sh sets it")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Libraries exactly as ../shared/STACK.md measured them on this machine kind.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -48,4 +58,9 @@ if(PRIME_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+# The fuzz harnesses: libFuzzer programs with PRIME_FUZZ, regression replays under ctest otherwise.
+if(PRIME_BUILD_TESTS OR PRIME_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

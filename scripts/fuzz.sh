@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Builds every libFuzzer harness in fuzz/ (clang-14, ASan + UBSan, in build-fuzz), makes the
+# seed corpora from ../shared/data and samples/, runs each target for SECONDS (default 60)
+# and prints per target: executions, coverage (cov = edges, ft = features), corpus size and
+# crashes. Exits 1 when any target found something (inputs in build-fuzz/fuzz/runs/NAME/artifacts).
+#
+#   scripts/fuzz.sh [SECONDS] [TARGET...]
+#   PARALLEL=2 RUNS=1000000 scripts/fuzz.sh 600     # the long run: 1M executions or 10 min each
+#
+# A finding is fixed in the reader and its input copied to fuzz/regression/NAME/, which the
+# normal build replays under ctest (fuzz_regression.NAME).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+seconds=${1:-60}
+shift || true
+parallel=${PARALLEL:-1}
+runs=${RUNS:--1}
+build=${BUILD_DIR:-build-fuzz}
+launcher=()
+command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
+  -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=OFF -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
+targets=("$@")
+if [[ ${#targets[@]} == 0 ]]; then
+  for harness in fuzz/*_fuzz.cpp; do
+    name=$(basename "$harness" _fuzz.cpp)
+    targets+=("$name")
+  done
+fi
+cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/#/fuzz_}"
+python3 fuzz/make_seeds.py fuzz "$build/fuzz/seeds" > /dev/null
+
+# ASan's leak check runs at exit of each libFuzzer process (and per input with -detect_leaks).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+summary="$build/fuzz/summary.txt"
+: > "$summary"
+status=0
+run_one() {
+  sh fuzz/run_target.sh "$root/$build/fuzz/fuzz_$1" "$1" "$seconds" "$root/$build/fuzz/runs" \
+    "$root/$build/fuzz/seeds" "$root/fuzz/regression/$1" "$runs" >> "$summary"
+}
+pids=()
+for name in "${targets[@]}"; do
+  run_one "$name" &
+  pids+=($!)
+  if [[ ${#pids[@]} -ge $parallel ]]; then
+    wait "${pids[0]}" || status=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+echo "fuzz: ${seconds} s per target (runs cap ${runs}), ASan + UBSan"
+cat "$summary"
+exit $status
