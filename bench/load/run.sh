@@ -70,17 +70,17 @@ table() {
     $1 ~ /^(requests|socket_errors|unexpected|duration_s|rps|latency_)/ { v[$1] = $2 }
     END {
       printf "\n%s\n", title
-      printf "| %-28s | %12s |\n", "measure", "value"
-      printf "|------------------------------|--------------|\n"
-      printf "| %-28s | %12s |\n", "requests", v["requests"]
-      printf "| %-28s | %12s |\n", "requests/s", v["rps"]
-      for (s in st) printf "| %-28s | %12s |\n", "status " s (s == 503 ? " (busy, documented)" : (s == 200 || s == 202 ? "" : " (ERROR)")), st[s]
-      printf "| %-28s | %12s |\n", "unexpected statuses", v["unexpected"]
-      printf "| %-28s | %12s |\n", "socket errors", v["socket_errors"]
-      printf "| %-28s | %12s |\n", "latency p50 (ms)", v["latency_p50_ms"]
-      printf "| %-28s | %12s |\n", "latency p90 (ms)", v["latency_p90_ms"]
-      printf "| %-28s | %12s |\n", "latency p99 (ms)", v["latency_p99_ms"]
-      printf "| %-28s | %12s |\n", "latency max (ms)", v["latency_max_ms"]
+      printf "| %-34s | %12s |\n", "measure", "value"
+      printf "|------------------------------------|--------------|\n"
+      printf "| %-34s | %12s |\n", "requests", v["requests"]
+      printf "| %-34s | %12s |\n", "requests/s", v["rps"]
+      for (s in st) printf "| %-34s | %12s |\n", "status " s (s == 503 ? " (busy, documented)" : (s == 200 || s == 202 ? "" : " (ERROR)")), st[s]
+      printf "| %-34s | %12s |\n", "unexpected statuses", v["unexpected"]
+      printf "| %-34s | %12s |\n", "socket errors", v["socket_errors"]
+      printf "| %-34s | %12s |\n", "latency p50 (ms)", v["latency_p50_ms"]
+      printf "| %-34s | %12s |\n", "latency p90 (ms)", v["latency_p90_ms"]
+      printf "| %-34s | %12s |\n", "latency p99 (ms)", v["latency_p99_ms"]
+      printf "| %-34s | %12s |\n", "latency max (ms)", v["latency_max_ms"]
       printf "request kinds sent:"; for (k in kind) printf " %s %s", k, kind[k]; printf "\n"
       exit (v["unexpected"] + v["socket_errors"] > 0)
     }' "$out"
