@@ -5,6 +5,9 @@
 #
 #   scripts/sanitize.sh            both passes
 #   scripts/sanitize.sh asan|tsan  one of them
+#   ASAN_TARGETS="io_tests engine_tests" scripts/sanitize.sh asan
+#                                  only those test programs (run directly, not through
+#                                  ctest): a quick pass that skips the libtorch builds
 #
 # Both are cold builds with other flags than build/ (ccache helps on a rerun only): run it
 # in the background, e.g. `nohup nice -n 10 scripts/sanitize.sh > sanitize.log 2>&1 &`.
@@ -29,9 +32,22 @@ if [[ $which == all || $which == asan ]]; then
   echo "== ASan + UBSan: every test (build-asan)"
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
     -DPRIME_SANITIZE=ON -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
-  cmake --build build-asan -j "$jobs"
-  # The browser test drives a sanitized `prime serve` too; it skips where Chromium is absent.
-  ctest --test-dir build-asan -j "$jobs" --output-on-failure || status=1
+  if [[ -n ${ASAN_TARGETS:-} ]]; then
+    read -r -a programs <<< "$ASAN_TARGETS"
+    cmake --build build-asan -j "$jobs" --target "${programs[@]}"
+    for program in "${programs[@]}"; do
+      exe=$(find build-asan -name "$program" -type f -perm -u+x | head -n 1)
+      echo "-- $exe"
+      case $program in
+        fuzz_*_replay) name=${program#fuzz_}; "$exe" "fuzz/regression/${name%_replay}" > /dev/null || status=1 ;;
+        *) "$exe" --gtest_brief=1 || status=1 ;;
+      esac
+    done
+  else
+    cmake --build build-asan -j "$jobs"
+    # The browser test drives a sanitized `prime serve` too; it skips where Chromium is absent.
+    ctest --test-dir build-asan -j "$jobs" --output-on-failure || status=1
+  fi
 fi
 if [[ $which == all || $which == tsan ]]; then
   echo "== TSan: web and work-queue tests (build-tsan)"
