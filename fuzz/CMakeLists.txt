@@ -5,16 +5,29 @@
 # regression/NAME/ (fuzz_regression.NAME), so every input a fuzzer ever broke stays a test.
 #
 # Adding a harness: NAME_fuzz.cpp (with its "// fuzz-seeds:" lines) plus one line below.
+#
+# TORCH marks a harness whose code under test links libtorch (the web API, the CLI's
+# exchange form): libtorch 1.13's headers do not compile with clang 14 in C++20 mode
+# (incomplete c10::IValue in std::vector), so with PRIME_FUZZ those are left out and run
+# only as regression replays in the normal build (and under ASan via scripts/sanitize.sh).
 
 # The exchange form's reader lives in the CLI; these are the CLI files it needs.
-add_library(prime_fuzz_cli_evaluation STATIC ${PROJECT_SOURCE_DIR}/cli/evaluation.cpp
-            ${PROJECT_SOURCE_DIR}/cli/scene_args.cpp ${PROJECT_SOURCE_DIR}/cli/args.cpp
-            ${PROJECT_SOURCE_DIR}/cli/shard_files.cpp ${PROJECT_SOURCE_DIR}/cli/param_args.cpp)
-target_link_libraries(prime_fuzz_cli_evaluation PUBLIC prime_io prime_evaluator nlohmann_json::nlohmann_json)
+if(NOT PRIME_FUZZ)
+  add_library(prime_fuzz_cli_evaluation STATIC ${PROJECT_SOURCE_DIR}/cli/evaluation.cpp
+              ${PROJECT_SOURCE_DIR}/cli/scene_args.cpp ${PROJECT_SOURCE_DIR}/cli/args.cpp
+              ${PROJECT_SOURCE_DIR}/cli/shard_files.cpp ${PROJECT_SOURCE_DIR}/cli/param_args.cpp)
+  target_link_libraries(prime_fuzz_cli_evaluation PUBLIC prime_io prime_evaluator nlohmann_json::nlohmann_json)
+endif()
 
 set(PRIME_FUZZ_SECONDS 5 CACHE STRING "Seconds ctest runs each fuzz target (PRIME_FUZZ=ON)")
 
 function(prime_fuzz_target name)
+  cmake_parse_arguments(PARSE_ARGV 1 FUZZ "TORCH" "" "")
+  set(libraries ${FUZZ_UNPARSED_ARGUMENTS})
+  if(PRIME_FUZZ AND FUZZ_TORCH)
+    message(STATUS "fuzz target ${name} needs libtorch, which clang cannot compile here: regression replay only")
+    return()
+  endif()
   set(harness ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
   set(regression ${CMAKE_CURRENT_SOURCE_DIR}/regression/${name})
   if(PRIME_FUZZ)
@@ -27,7 +40,7 @@ function(prime_fuzz_target name)
   endif()
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${exe} PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${exe} PRIVATE ${ARGN})
+  target_link_libraries(${exe} PRIVATE ${libraries})
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
   if(PRIME_FUZZ)
     add_test(NAME fuzz.${name}
@@ -35,11 +48,14 @@ function(prime_fuzz_target name)
                      ${PROJECT_BINARY_DIR}/fuzz/runs ${PROJECT_BINARY_DIR}/fuzz/seeds ${regression}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(fuzz.${name} PROPERTIES FIXTURES_REQUIRED fuzz_seeds TIMEOUT 300)
+    # scripts/fuzz.sh runs the targets listed here.
+    file(APPEND ${PROJECT_BINARY_DIR}/fuzz/targets.txt "${name}\n")
   else()
     add_test(NAME fuzz_regression.${name} COMMAND ${exe} ${regression} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   endif()
 endfunction()
 
+file(REMOVE ${PROJECT_BINARY_DIR}/fuzz/targets.txt)
 if(PRIME_FUZZ)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME fuzz.seeds COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.py
@@ -55,6 +71,6 @@ prime_fuzz_target(parquet_file prime_io)
 prime_fuzz_target(av2_submission prime_io)
 prime_fuzz_target(av2_sensor_tracks prime_io)
 prime_fuzz_target(commonroad_xml prime_io)
-prime_fuzz_target(exchange_form prime_fuzz_cli_evaluation)
-prime_fuzz_target(predict_request prime_web)
-prime_fuzz_target(figure_query prime_web PkgConfig::HTTPLIB)
+prime_fuzz_target(exchange_form TORCH prime_fuzz_cli_evaluation)
+prime_fuzz_target(predict_request TORCH prime_web)
+prime_fuzz_target(figure_query TORCH prime_web PkgConfig::HTTPLIB)

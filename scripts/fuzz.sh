@@ -24,10 +24,8 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_CO
   -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=OFF -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
 targets=("$@")
 if [[ ${#targets[@]} == 0 ]]; then
-  for harness in fuzz/*_fuzz.cpp; do
-    name=$(basename "$harness" _fuzz.cpp)
-    targets+=("$name")
-  done
+  # Every target the configuration builds (fuzz/CMakeLists.txt lists them; see TORCH there).
+  mapfile -t targets < "$build/fuzz/targets.txt"
 fi
 cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/#/fuzz_}"
 python3 fuzz/make_seeds.py fuzz "$build/fuzz/seeds" > /dev/null

@@ -27,7 +27,9 @@ Bounds polyline_bounds(const Polyline& line) {
 
 Vec2 point_at(const Polyline& line, const std::vector<double>& arc, double s) {
   if (line.empty()) throw std::invalid_argument("point_at: empty polyline");
-  if (line.size() == 1 || s <= 0.0) return line.front();
+  // !(s > 0): a NaN station (an infinite length times 0) must not reach upper_bound, which
+  // would find no segment for it.
+  if (line.size() == 1 || !(s > 0.0)) return line.front();
   if (s >= arc.back()) return line.back();
   const auto it = std::upper_bound(arc.begin(), arc.end(), s);
   const std::size_t i = static_cast<std::size_t>(it - arc.begin());  // arc[i-1] <= s < arc[i]
@@ -56,7 +58,10 @@ Polyline centerline_from_boundaries(const Polyline& left, const Polyline& right)
   // Enough stations to keep the finer boundary's shape, at least one per metre or so.
   const double longest = std::max(polyline_length(left), polyline_length(right));
   std::size_t count = std::max({left.size(), right.size(), std::size_t{2}});
-  count = std::max(count, static_cast<std::size_t>(std::ceil(longest)) + 1);
+  // Capped before the cast: the length of a boundary with absurd (finite) coordinates can
+  // be far beyond what size_t holds, or infinite.
+  const double per_metre = std::ceil(longest) + 1.0;
+  count = std::max(count, per_metre < 2000.0 ? static_cast<std::size_t>(per_metre) : std::size_t{2000});
   count = std::min<std::size_t>(count, 2000);
   const Polyline l = resample_by_count(left, count);
   const Polyline r = resample_by_count(right, count);

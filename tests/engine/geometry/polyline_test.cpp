@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace prime {
@@ -39,6 +40,25 @@ TEST(Polyline, CenterlineOfParallelBoundariesIsTheMidline) {
   for (const Vec2& p : c) EXPECT_NEAR(p.y(), 1.75, 1e-9);
   EXPECT_NEAR(c.front().x(), 0.0, 1e-9);
   EXPECT_NEAR(c.back().x(), 20.0, 1e-9);
+}
+
+// Found by the av2_map_json fuzzer: a boundary with absurd but finite coordinates has a
+// length beyond size_t (or infinite), which once overflowed the station count's cast and
+// gave a NaN station to point_at.
+TEST(Polyline, CenterlineOfAbsurdlyLongBoundariesKeepsTheCappedStationCountAndTheEnds) {
+  for (const double far : {1e40, 1e308}) {
+    const Polyline left{{-far, 1.0}, {far, 1.0}};
+    const Polyline right{{-far, -1.0}, {far, -1.0}};
+    const Polyline c = centerline_from_boundaries(left, right);
+    ASSERT_EQ(c.size(), 2000u) << far;
+    // The ends are the boundaries' ends averaged (at 1e308 their sum overflows to inf).
+    EXPECT_LT(c.front().x(), -1e39);
+    EXPECT_GT(c.back().x(), 1e39);
+    EXPECT_EQ(c.front().y(), 0.0);
+    EXPECT_EQ(c.back().y(), 0.0);
+  }
+  const Polyline line{{0, 0}, {10, 0}};
+  EXPECT_EQ(point_at(line, cumulative_arc_length(line), std::numeric_limits<double>::quiet_NaN()), line.front());
 }
 
 TEST(Polyline, ProjectionGivesDistanceArcLengthAndHeading) {
