@@ -80,8 +80,12 @@ void fill_polygon(const Polyline& polygon, const Vec2& origin, double res, std::
 void LaneMap::build_surface() {
   if (bounds_.empty()) return;
   const Vec2 extent = bounds_.max - bounds_.min;
-  // Keep the raster within ~16 M cells, however large the map.
-  surface_resolution_ = std::max(0.2, std::sqrt(extent.x() * extent.y() / 16e6));
+  // Coordinates so far apart that their difference overflows: no raster (nothing is road).
+  if (!std::isfinite(extent.x()) || !std::isfinite(extent.y())) return;
+  // Keep the raster within ~16 M cells, however large the map, and each side within 16 M
+  // cells too (a long, thin map would otherwise overflow the side that is not thin).
+  surface_resolution_ = std::max({0.2, std::sqrt(extent.x() * extent.y() / 16e6), (extent.x() + 2.0) / 16e6,
+                                  (extent.y() + 2.0) / 16e6});
   surface_inverse_resolution_ = 1.0 / surface_resolution_;
   surface_origin_ = bounds_.min - Vec2(1.0, 1.0);
   surface_w_ = static_cast<std::size_t>(std::ceil((extent.x() + 2.0) / surface_resolution_));
@@ -106,6 +110,14 @@ const LaneSegment* LaneMap::find(LaneId id) const {
   return it == by_id_.end() ? nullptr : &lanes_[it->second];
 }
 
+namespace {
+// Cell numbers cell_key can combine without overflowing an int64 (and NaN fails).
+bool within_cell_range(double x0, double x1, double y0, double y1) {
+  constexpr double limit = 1e12;
+  return std::abs(x0) < limit && std::abs(x1) < limit && std::abs(y0) < limit && std::abs(y1) < limit;
+}
+}  // namespace
+
 void LaneMap::build_index() {
   for (std::uint32_t li = 0; li < lanes_.size(); ++li) {
     const Polyline& c = lanes_[li].centerline;
@@ -113,10 +125,17 @@ void LaneMap::build_index() {
     for (std::uint32_t si = 0; si < segments; ++si) {
       const Vec2& a = c[si];
       const Vec2& b = c.size() == 1 ? c[si] : c[si + 1];
-      const auto x0 = static_cast<std::int64_t>(std::floor(std::min(a.x(), b.x()) / cell_size_));
-      const auto x1 = static_cast<std::int64_t>(std::floor(std::max(a.x(), b.x()) / cell_size_));
-      const auto y0 = static_cast<std::int64_t>(std::floor(std::min(a.y(), b.y()) / cell_size_));
-      const auto y1 = static_cast<std::int64_t>(std::floor(std::max(a.y(), b.y()) / cell_size_));
+      const double fx0 = std::floor(std::min(a.x(), b.x()) / cell_size_), fx1 = std::floor(std::max(a.x(), b.x()) / cell_size_);
+      const double fy0 = std::floor(std::min(a.y(), b.y()) / cell_size_), fy1 = std::floor(std::max(a.y(), b.y()) / cell_size_);
+      // A segment whose box covers more cells than kMaxCellsPerSegment (kilometres long), or
+      // lies too far out for cell_key, is checked by every query instead: filling its cells
+      // would take quadratic time and memory, and its cell numbers may not fit an int64.
+      if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= kMaxCellsPerSegment) || !within_cell_range(fx0, fx1, fy0, fy1)) {
+        long_segments_.push_back({li, si});
+        continue;
+      }
+      const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
+      const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
       for (auto cx = x0; cx <= x1; ++cx)
         for (auto cy = y0; cy <= y1; ++cy) grid_[cell_key(cx, cy)].push_back({li, si});
     }
@@ -127,26 +146,29 @@ std::vector<LaneHit> LaneMap::lanes_within(const Vec2& p, double radius) const {
   if (!(radius >= 0.0) || !std::isfinite(p.x()) || !std::isfinite(p.y())) return {};
   // Best segment per lane among the cells the query disc touches.
   std::unordered_map<std::uint32_t, std::pair<double, std::uint32_t>> best;
-  const auto x0 = static_cast<std::int64_t>(std::floor((p.x() - radius) / cell_size_));
-  const auto x1 = static_cast<std::int64_t>(std::floor((p.x() + radius) / cell_size_));
-  const auto y0 = static_cast<std::int64_t>(std::floor((p.y() - radius) / cell_size_));
-  const auto y1 = static_cast<std::int64_t>(std::floor((p.y() + radius) / cell_size_));
-  if ((x1 - x0 + 1) * (y1 - y0 + 1) > 1'000'000) return {};  // absurd radius: refuse, do not hang
+  const double fx0 = std::floor((p.x() - radius) / cell_size_), fx1 = std::floor((p.x() + radius) / cell_size_);
+  const double fy0 = std::floor((p.y() - radius) / cell_size_), fy1 = std::floor((p.y() + radius) / cell_size_);
+  // Absurd radius (or a point too far out for int64 cell numbers): refuse, do not hang.
+  if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= 1e6) || !within_cell_range(fx0, fx1, fy0, fy1)) return {};
+  const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
+  const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
+  const auto consider = [&](const CellEntry& e) {
+    const Polyline& c = lanes_[e.lane].centerline;
+    const Vec2& a = c[e.segment];
+    const Vec2& b = c.size() == 1 ? a : c[e.segment + 1];
+    const double d = point_segment_distance(p, a, b);
+    if (!(d <= radius)) return;
+    auto [slot, inserted] = best.try_emplace(e.lane, d, e.segment);
+    if (!inserted && d < slot->second.first) slot->second = {d, e.segment};
+  };
   for (auto cx = x0; cx <= x1; ++cx) {
     for (auto cy = y0; cy <= y1; ++cy) {
       const auto it = grid_.find(cell_key(cx, cy));
       if (it == grid_.end()) continue;
-      for (const CellEntry& e : it->second) {
-        const Polyline& c = lanes_[e.lane].centerline;
-        const Vec2& a = c[e.segment];
-        const Vec2& b = c.size() == 1 ? a : c[e.segment + 1];
-        const double d = point_segment_distance(p, a, b);
-        if (d > radius) continue;
-        auto [slot, inserted] = best.try_emplace(e.lane, d, e.segment);
-        if (!inserted && d < slot->second.first) slot->second = {d, e.segment};
-      }
+      for (const CellEntry& e : it->second) consider(e);
     }
   }
+  for (const CellEntry& e : long_segments_) consider(e);
   std::vector<LaneHit> hits;
   hits.reserve(best.size());
   for (const auto& [lane_index, found] : best) {

@@ -107,6 +107,8 @@ class LaneMap {
   std::vector<Bounds> area_bounds_;
   std::unordered_map<LaneId, std::uint32_t> by_id_;
   std::unordered_map<std::int64_t, std::vector<CellEntry>> grid_;
+  static constexpr double kMaxCellsPerSegment = 4096;
+  std::vector<CellEntry> long_segments_;  // too big for the grid: every query checks them
   double cell_size_ = 10.0;
   Bounds bounds_;
   std::vector<std::uint8_t> surface_;

@@ -47,6 +47,28 @@ TEST(LaneMap, LanesWithinRadiusNearestFirst) {
   EXPECT_TRUE(map.lanes_within({25, 30}, 3.0).empty());
 }
 
+// Found by the av2_map_json fuzzer: a lane kilometres (or 1e35 m) long once made the index
+// fill every cell of its box and the road raster overflow its side length. Such segments
+// are checked by every query instead, and the raster stays bounded.
+TEST(LaneMap, AbsurdlyLongLanesAreStillFoundWithoutFillingTheirCells) {
+  for (const double far : {5e3, 1e35}) {
+    auto lanes = small_map();
+    // Diagonal, so each of its two segments' boxes covers far more cells than the grid takes.
+    lanes.push_back(straight(9, {-far, 40.0 - far}, {far, 40.0 + far}));
+    repair_topology(lanes);
+    const LaneMap map(lanes, {});
+    const auto hits = map.lanes_within({25, 1}, 3.0);
+    ASSERT_EQ(hits.size(), 2u) << far;
+    EXPECT_EQ(hits[0].id, 1);
+    EXPECT_TRUE(map.lanes_within({1e300, 0}, 3.0).empty());
+    if (far < 1e6) {  // at 1e35 m a distance of metres is below the coordinates' precision
+      const auto on_long = map.lanes_within({0.0, 40.0}, 3.0);
+      ASSERT_EQ(on_long.size(), 1u);
+      EXPECT_EQ(on_long[0].id, 9);
+    }
+  }
+}
+
 TEST(LaneMap, NearestLaneRespectsHeading) {
   const LaneMap map(small_map(), {});
   // Closer to lane 3, but heading west->east only matches lane 1.
