@@ -93,13 +93,16 @@ Scene build_av2_scenario(const std::string& file, const Av2ScenarioRows& rows,
   if (steps <= 1 || steps > 100000) fail(0, "num_timestamps", "expected between 2 and 100000 timesteps");
   scene.num_steps = static_cast<std::size_t>(steps);
   const std::int64_t start = rows.start_timestamp[0], end = rows.end_timestamp[0];
-  if (end <= start) fail(0, "end_timestamp", "expected end_timestamp after start_timestamp");
-  scene.dt = static_cast<double>(end - start) * 1e-9 / static_cast<double>(steps - 1);
+  std::int64_t span = 0;
+  if (end <= start || __builtin_sub_overflow(end, start, &span))
+    fail(0, "end_timestamp", "expected end_timestamp after start_timestamp (and within 292 years of it)");
+  scene.dt = static_cast<double>(span) * 1e-9 / static_cast<double>(steps - 1);
   // Timestamps in the official tables come from a 10 Hz clock; keep dt exact at 0.1 when it
   // rounds to it, so step counts are integral.
   if (std::abs(scene.dt - 0.1) < 1e-3) scene.dt = 0.1;
   for (std::int64_t k = 0; k < steps; ++k)
-    scene.timestamps_ns.push_back(start + (end - start) * k / (steps - 1));
+    // span * k / (steps - 1) without the product overflowing (steps <= 100000).
+    scene.timestamps_ns.push_back(start + span / (steps - 1) * k + span % (steps - 1) * k / (steps - 1));
   scene.focal_track_id = rows.focal_track_id[0];
   scene.metadata["city"] = rows.city[0];
 
