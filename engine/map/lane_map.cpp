@@ -71,7 +71,8 @@ void fill_polygon(const Polyline& polygon, const Vec2& origin, double res, std::
       const double c1 = std::ceil((xs[k + 1] - origin.x()) / res - 0.5);
       const auto col0 = static_cast<std::size_t>(std::clamp(c0, 0.0, static_cast<double>(w)));
       const auto col1 = static_cast<std::size_t>(std::clamp(c1, 0.0, static_cast<double>(w)));
-      for (std::size_t col = col0; col < col1; ++col) cells[row * w + col] = 1;
+      if (col0 < col1) std::fill(cells.begin() + static_cast<std::ptrdiff_t>(row * w + col0),
+                                 cells.begin() + static_cast<std::ptrdiff_t>(row * w + col1), std::uint8_t{1});
     }
   }
 }
@@ -82,10 +83,11 @@ void LaneMap::build_surface() {
   const Vec2 extent = bounds_.max - bounds_.min;
   // Coordinates so far apart that their difference overflows: no raster (nothing is road).
   if (!std::isfinite(extent.x()) || !std::isfinite(extent.y())) return;
-  // Keep the raster within ~16 M cells, however large the map, and each side within 16 M
-  // cells too (a long, thin map would otherwise overflow the side that is not thin).
-  surface_resolution_ = std::max({0.2, std::sqrt(extent.x() * extent.y() / 16e6), (extent.x() + 2.0) / 16e6,
-                                  (extent.y() + 2.0) / 16e6});
+  // Keep the raster within ~16 M cells, however large the map, and each side within 65536
+  // cells (13 km at 0.2 m): a long, thin map would otherwise give the side that is not thin
+  // more rows than a polygon fill can scan in reasonable time, or overflow it.
+  surface_resolution_ = std::max({0.2, std::sqrt(extent.x() * extent.y() / 16e6), (extent.x() + 2.0) / 65536.0,
+                                  (extent.y() + 2.0) / 65536.0});
   surface_inverse_resolution_ = 1.0 / surface_resolution_;
   surface_origin_ = bounds_.min - Vec2(1.0, 1.0);
   surface_w_ = static_cast<std::size_t>(std::ceil((extent.x() + 2.0) / surface_resolution_));
