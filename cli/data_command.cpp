@@ -29,7 +29,7 @@ int data_ls(const ParsedArgs& args) {
   for (const auto& entry : index.scenes) {
     Scene scene;
     try {
-      scene = io::load_scene(entry);
+      scene = pipeline::load_sample_scene(entry);
     } catch (const std::exception& e) {
       ++failed;
       std::cerr << "error: " << e.what() << " (scene skipped)\n";

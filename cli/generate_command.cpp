@@ -42,7 +42,7 @@ double median(std::vector<double> v) {
 
 int generate_one(const ParsedArgs& args, const ParamSet& params) {
   const io::DatasetIndex index = index_or_fail(args.require("data"));
-  const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
+  const Scene scene = pipeline::load_sample_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
       sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
   const GeneratorSettings settings = GeneratorSettings::from(params);

@@ -61,7 +61,7 @@ int predict(const ParsedArgs& args) {
   const Evaluator model = load_model_for(model_path, params);
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
-  const Scene scene = io::load_scene(find_scene(index, args.require("scene")));
+  const Scene scene = pipeline::load_sample_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
       sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
   const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));

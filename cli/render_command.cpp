@@ -170,7 +170,7 @@ Tile tile_for(const Scene& scene, const PredictionSample& sample, const ParamSet
 
 Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, const ParsedArgs& args,
                 const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
-  const Scene scene = io::load_scene(find_scene(index, scene_id));
+  const Scene scene = pipeline::load_sample_scene(find_scene(index, scene_id));
   const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
                                                 single ? args.get("t0") : std::nullopt);
   const std::string title =
@@ -301,7 +301,7 @@ std::vector<Tile> failure_tiles(const io::DatasetIndex& index, const pipeline::S
   std::vector<Tile> tiles;
   for (const pipeline::FailureRow& row : scan.rows) {
     if (tiles.size() >= count || !(row.value > threshold)) break;
-    const Scene scene = io::load_scene(find_scene(index, row.scene));
+    const Scene scene = pipeline::load_sample_scene(find_scene(index, row.scene));
     const PredictionSample sample = pipeline::resolve_sample(scene, settings.samples, row.target, row.t0);
     // Could the candidate set have done it? The oracle's FDE and the stage that missed.
     const CandidateSet set = generate_candidates(scene, sample, settings.generator);
@@ -389,7 +389,7 @@ int render(const ParsedArgs& args) {
     if (tiles.empty()) throw std::runtime_error("no sample above the threshold of " + metric + ": nothing to draw");
   }
   if (args.has("compare")) {
-    const Scene scene = io::load_scene(find_scene(index, scene_ids.front()));
+    const Scene scene = pipeline::load_sample_scene(find_scene(index, scene_ids.front()));
     const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
     if (*args.get("compare") == "params") {
       if (!args.has("against")) throw UsageError("--compare params needs --against NAME=VALUE[,NAME=VALUE...]");

@@ -16,6 +16,7 @@
 #include "metrics/forecast_metrics.h"
 #include "io/dataset.h"
 #include "model_args.h"
+#include "pipeline/sample_selection.h"
 #include "param_args.h"
 #include "scene_args.h"
 
@@ -186,7 +187,7 @@ FeaturePass<Example> feature_pass(const ParsedArgs& args, const SampleSettings& 
       ++done;
       Scene scene;
       try {
-        scene = io::load_scene(entry);
+        scene = pipeline::load_sample_scene(entry);
       } catch (const std::exception& e) {
         std::cerr << "train: " << e.what() << " (scene skipped)\n";
         continue;

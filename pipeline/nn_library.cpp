@@ -15,7 +15,7 @@ NearestNeighbourLibrary build_nn_library(const io::DatasetIndex& index, const Sa
     if (evaluated.selects(entry.id)) continue;
     Scene scene;
     try {
-      scene = io::load_scene(entry);
+      scene = load_sample_scene(entry);
     } catch (const std::exception& e) {
       std::cerr << "nn library: " << e.what() << " (scene skipped)\n";
       continue;

@@ -1,5 +1,7 @@
 #include "pipeline/sample_selection.h"
 
+#include "scene/resample.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,6 +28,8 @@ const io::SceneEntry& find_scene(const io::DatasetIndex& index, const std::strin
   throw InputError("scene", "no scene '" + id + "' under " + index.root + " (e.g. " + known + "; see `prime data ls`)",
                    InputError::Kind::NotFound);
 }
+
+Scene load_sample_scene(const io::SceneEntry& entry) { return resample_scene(io::load_scene(entry)); }
 
 PredictionSample resolve_sample(const Scene& scene, const SampleSettings& settings, const std::optional<std::string>& target,
                                 const std::optional<std::size_t>& t0) {
@@ -136,7 +140,7 @@ DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& f
     ++walk.scenes_selected;
     Scene scene;
     try {
-      scene = io::load_scene(entry);
+      scene = load_sample_scene(entry);
     } catch (const std::exception& e) {
       std::cerr << progress_label << ": " << e.what() << " (scene skipped)\n";  // the same in every shard
       walk.scenes_failed.push_back({entry.id, e.what()});

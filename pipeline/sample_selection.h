@@ -26,6 +26,12 @@ io::DatasetIndex index_or_fail(const std::string& root);
 // InputError(NotFound, "scene") naming a few known ids when `id` is not in the index.
 const io::SceneEntry& find_scene(const io::DatasetIndex& index, const std::string& id);
 
+// The scene as samples are cut from it: the recording resampled to the benchmark's 10 Hz
+// grid (resample_scene; a scene already on the grid comes back unchanged), so a 25 Hz or
+// 5 Hz recording gives samples like any other. Throws what io::load_scene throws. Views of
+// the raw recording load it with io::load_scene instead.
+Scene load_sample_scene(const io::SceneEntry& entry);
+
 // The sample for target / t0 (both optional): by default the scene's first selected sample;
 // with a target only, that target's first selected sample; with t0 too, exactly that window
 // (checked against the scene's length). InputError naming "target" or "t0" otherwise.

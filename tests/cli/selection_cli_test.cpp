@@ -1,6 +1,7 @@
 // The command-line papercuts of issue 20: one declaration of the sample-selection options
 // for every dataset command, --split, predict --json, fallbacks named by method and source.
 #include "cli_runner.h"
+#include "support/test_support.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -114,6 +115,26 @@ TEST(PrimeCliSettings, TheInteractionSettingIsOneSecondObservedAndThreePredicted
   const CliRun bad = run_prime("generate --data " + kSamples + " --scene " + ids[0] + " --setting av3");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("interaction"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+
+namespace {
+
+// A scene recorded at 5 Hz (inD, Aachen Bendplatz) gives samples on the benchmark's 10 Hz
+// grid, and every method, the learned regressor with its fixed 30-step head included,
+// scores them: one odd rate never ends a dataset run.
+TEST(PrimeCliEval, ARecordingAtAnotherRateIsScoredOnTheBenchmarkGridByEveryMethod) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const std::string scene = "DEU_AachenBendplatz-1_90_T-300";
+  const json r = run_json("eval --data " + (data / "commonroad" / "germany").string() + " --scenes " + scene +
+                          " --model " + kModel + " --baselines cv,regressor --limit 8 --json");
+  ASSERT_FALSE(r.is_discarded());
+  EXPECT_EQ(r["samples"], 8);
+  EXPECT_TRUE(r["samples_failed"].empty()) << r["samples_failed"].dump();
+  for (const char* method : {"prime", "cv", "regressor"})
+    EXPECT_GT(r["methods"][method]["minFDE6"].get<double>(), 0.0) << method;
+  EXPECT_EQ(r["methods"]["prime"]["infeasible"].get<double>(), 0.0);
 }
 
 }  // namespace
