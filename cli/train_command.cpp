@@ -112,22 +112,9 @@ std::optional<FixedSplit> fixed_split(const ParsedArgs& args) {
   FixedSplit split;
   split.file = resolve_split_file(args.get("split-file"));
   split.name = *name;
-  std::ifstream in(split.file);
-  if (!in) throw std::runtime_error("split file " + split.file + " not found (pass --split-file)");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("split file " + split.file + " is not JSON: " + e.what());
-  }
-  for (const char* list : {"train", "val"}) {
-    if (!j.contains(list) || !j[list].is_array())
-      throw std::runtime_error("split file " + split.file + ": field '" + list + "' expected a list of scene ids");
-    for (const auto& id : j[list]) {
-      if (!id.is_string()) throw std::runtime_error("split file " + split.file + ": '" + list + "' holds a non-string id");
-      (std::string(list) == "train" ? split.train : split.val).insert(id.get<std::string>());
-    }
-  }
+  // The one split-file reader every dataset command uses (its errors name the file).
+  for (const auto& id : pipeline::read_split(split.file, "train")) split.train.insert(id);
+  for (const auto& id : pipeline::read_split(split.file, "val")) split.val.insert(id);
   for (const auto& id : split.train)
     if (split.val.count(id)) throw std::runtime_error("split file " + split.file + ": scene " + id + " is on both sides");
   if (split.name == "val") std::swap(split.train, split.val);
