@@ -23,6 +23,11 @@ enum class ModelKind { Prime, Regressor };
 // settings without a preset name), prime_<setting>.pt / regressor_<setting>.pt otherwise.
 std::string default_model_file(const ModelSetting& setting, ModelKind kind);
 
+// A file the repository ships (samples/...): `relative` below the current folder, else below
+// the source tree this executable was built from (<build>/bin/prime -> <source>); the
+// relative path itself when neither has it (the reader then reports it missing).
+std::string repository_file(const std::string& relative);
+
 // --model (--regressor), else samples/model/<default_model_file> for the requested
 // setting below the current folder, else the one of the source tree this executable was
 // built from (<build>/bin/prime -> <source>).

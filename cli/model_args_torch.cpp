@@ -48,16 +48,19 @@ std::string default_model_file(const ModelSetting& setting, ModelKind kind) {
 
 std::string resolve_model_path(const std::optional<std::string>& model, const ParamSet& params, ModelKind kind) {
   if (model) return *model;
-  const std::string file_name = default_model_file(ModelSetting::requested(params), kind);
-  const std::filesystem::path relative = std::filesystem::path("samples") / "model" / file_name;
-  if (std::filesystem::exists(relative)) return relative.string();
+  return repository_file((std::filesystem::path("samples") / "model" /
+                          default_model_file(ModelSetting::requested(params), kind)).string());
+}
+
+std::string repository_file(const std::string& relative) {
+  if (std::filesystem::exists(relative)) return relative;
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const auto beside = exe.parent_path().parent_path().parent_path() / relative;
     if (std::filesystem::exists(beside)) return beside.string();
   }
-  return relative.string();  // missing: load reports it with this path
+  return relative;
 }
 
 Evaluator load_model_for(const std::string& path, const ParamSet& params) {

@@ -90,16 +90,7 @@ struct FixedSplit {
 };
 
 std::string resolve_split_file(const std::optional<std::string>& file) {
-  if (file) return *file;
-  const std::filesystem::path relative = std::filesystem::path("samples") / "splits" / "shared_data.json";
-  if (std::filesystem::exists(relative)) return relative.string();
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto beside = exe.parent_path().parent_path().parent_path() / relative;
-    if (std::filesystem::exists(beside)) return beside.string();
-  }
-  return relative.string();
+  return file ? *file : repository_file(pipeline::kDefaultSplitFile);
 }
 
 std::optional<FixedSplit> fixed_split(const ParsedArgs& args) {
