@@ -6,53 +6,19 @@
 //
 // usage: node token_browser_test.mjs PRIME_EXE SOURCE_DIR ARTIFACT_DIR
 // exit 0: passed, 1: failed, 77: skipped (no Chromium or no playwright-core).
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { browserTestSetup, CHROMIUM_ARGS, fail, startServer as startPrime } from './browser_support.mjs';
 
-const SKIP = 77;
-const [primeExe, sourceDir, artifactDir] = process.argv.slice(2);
-const chromiumPath = process.env.PRIME_CHROMIUM || '/usr/bin/chromium';
-if (!primeExe || !sourceDir || !artifactDir) {
-  console.error('usage: node token_browser_test.mjs PRIME_EXE SOURCE_DIR ARTIFACT_DIR');
-  process.exit(2);
-}
-if (!fs.existsSync(chromiumPath)) {
-  console.log(`SKIP: ${chromiumPath} not found (apt-get install chromium)`);
-  process.exit(SKIP);
-}
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch {
-  console.log('SKIP: playwright-core is not installed (cd tests/browser && npm ci)');
-  process.exit(SKIP);
-}
-
-function fail(message) {
-  throw new Error(message);
-}
+const { primeExe, sourceDir, artifactDir, chromiumPath, chromium } = await browserTestSetup('token_browser_test.mjs');
 
 async function startServer() {
   const env = { ...process.env };
   delete env.PRIME_TOKEN;
-  const server = spawn(primeExe, ['serve', '--port', '0', '--host', '127.0.0.1', '--new-token',
+  return startPrime(primeExe, ['--port', '0', '--host', '127.0.0.1', '--new-token',
     '--data', path.join(sourceDir, 'samples'), '--static', path.join(sourceDir, 'static')],
-  { cwd: sourceDir, env, stdio: ['ignore', 'pipe', 'pipe'] });
-  const log = [];
-  server.stderr.on('data', (d) => log.push(d.toString()));
-  const url = await new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`prime serve printed no URL in 60 s:\n${out}\n${log.join('')}`)), 60000);
-    server.stdout.on('data', (d) => {
-      out += d.toString();
-      const m = out.match(/(http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    server.on('exit', (code) => { clearTimeout(timer); reject(new Error(`prime serve exited with ${code}:\n${out}\n${log.join('')}`)); });
-  });
-  return { server, url, log };
+    { cwd: sourceDir, env, urlPattern: /(http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+)/ });
 }
 
 const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'prime-chromium-'));
@@ -79,8 +45,7 @@ try {
     headless: true,
     acceptDownloads: true,
     viewport: { width: 1280, height: 800 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
+    args: CHROMIUM_ARGS,
   });
   const page = context.pages()[0] || await context.newPage();
   const pageErrors = [];
