@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "model_args.h"
 #include "param_args.h"
+#include "web/served_models.h"
 #include "web/server.h"
 
 #include <atomic>
@@ -96,6 +97,13 @@ int serve(const ParsedArgs& args) {
         "no model loaded (" + model_path + " does not exist): candidates only; train one with `prime train`";
   }
 
+  options.models = web::served_models_json(options.workbench.model.get(), model_path, options.workbench.model_message, params);
+  if (const auto runs = args.all("runs"); !runs.empty()) {
+    // Loaded and checked before the server starts: a run that cannot be browsed is an error now.
+    options.runs = std::make_shared<const web::RunIndex>(
+        web::RunOptions{runs, options.workbench.data_root, model_path}, params);
+  }
+
   web::Server server(options);
   server.bind();
   std::cout << "PRIME workbench: " << server.url() << "  (" << server.workbench().scene_count() << " scenes from "
@@ -103,6 +111,13 @@ int serve(const ParsedArgs& args) {
             << (options.workbench.model ? "model " + model_path : std::string("no model")) << ")\n";
   const std::vector<std::string> urls = server.urls();
   for (std::size_t i = 1; i < urls.size(); ++i) std::cout << "  also: " << urls[i] << "\n";
+  for (const auto& m : options.models["models"])
+    if (m["loaded"].get<bool>())
+      std::cout << "  model " << m["path"].get<std::string>() << " covers "
+                << (m["covers"].is_null() ? "no --setting preset" : "--setting " + m["covers"].get<std::string>()) << ": "
+                << m["setting"]["describe"].get<std::string>() << "\n";
+  if (options.runs)
+    for (const std::string& line : options.runs->describe()) std::cout << "  run " << line << "\n";
   std::cout << "Ctrl-C stops it." << std::endl;
 
   struct sigaction action {};
@@ -133,6 +148,7 @@ std::vector<CommandSpec> serve_commands() {
                         {"workers", "N", "threads for prediction and rendering (default 2)"},
                         {"queue", "N", "requests waiting for a worker before the server answers 503 (default 8)"},
                         {"static", "DIR", "folder of the page (default: static/ of the source tree)"},
+                        {"runs", "PATH", "browse a finished run: a --per-sample file, an --out shard folder, or predictions (exchange form, AV2 .parquet)", true},
                         {"threads", "N", "torch threads (default: all cores)"}}),
            serve}};
 }

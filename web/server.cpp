@@ -313,6 +313,11 @@ struct Server::Impl {
         static_files(options.static_root),
         queue(options.workers, options.queue) {}
 
+  const RunIndex& runs() const {
+    static const RunIndex none;
+    return options.runs ? *options.runs : none;
+  }
+
   // Runs fn on a worker of the bounded queue and waits for it; a full queue is a 503.
   template <typename Result>
   Result on_worker(std::function<Result(std::size_t)> fn) {
@@ -469,6 +474,27 @@ struct Server::Impl {
               }));
     http.Get(R"(/api/jobs/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
                send_json(res, 200, workbench.job(req.matches[1].str()).dump());
+             }));
+    // Finished runs (prime serve --runs): loaded at start, answered on the HTTP thread.
+    http.Get("/api/runs", route([this](const httplib::Request&, httplib::Response& res) { send_json(res, 200, runs().list().dump()); }));
+    http.Get(R"(/api/runs/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
+               send_json(res, 200, runs().run(req.matches[1].str()).dump());
+             }));
+    http.Get(R"(/api/runs/([^/]+)/samples)", route([this](const httplib::Request& req, httplib::Response& res) {
+               send_json(res, 200, runs().samples(req.matches[1].str(), req.params).dump());
+             }));
+    http.Get(R"(/api/runs/([^/]+)/histogram)", route([this](const httplib::Request& req, httplib::Response& res) {
+               send_json(res, 200, runs().histogram(req.matches[1].str(), req.params).dump());
+             }));
+    http.Get(R"(/api/runs/([^/]+)/sample)", route([this](const httplib::Request& req, httplib::Response& res) {
+               send_json(res, 200, runs().sample(req.matches[1].str(), req.params).dump());
+             }));
+    http.Get(R"(/api/runs/([^/]+)/compare/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
+               send_json(res, 200, runs().compare(req.matches[1].str(), req.matches[2].str(), req.params).dump());
+             }));
+    http.Get("/api/models", route([this](const httplib::Request&, httplib::Response& res) {
+               if (options.models.is_null()) throw ApiError(404, "this server does not report its models", "path");
+               send_json(res, 200, options.models.dump());
              }));
     http.Get(R"(/api/.*)", route([](const httplib::Request& req, httplib::Response&) {
                throw ApiError(404, "no API route " + req.path, "path");

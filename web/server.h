@@ -2,6 +2,7 @@
 // prime serve's HTTP side: cpp-httplib routes that map requests onto the Workbench, a
 // bounded queue in front of the expensive routes, static files, JSON errors and a log
 // line per request. Routes and JSON mapping only: the work itself is the engine's.
+#include "web/runs.h"
 #include "web/workbench.h"
 
 #include <cstddef>
@@ -32,6 +33,10 @@ struct ServerOptions {
   // Runs on the worker before each queued task: lets tests hold a worker busy.
   std::function<void()> before_work;
   WorkbenchOptions workbench;
+  // Finished evaluation runs to browse (prime serve --runs); null: none.
+  std::shared_ptr<const RunIndex> runs;
+  // GET /api/models: the settings the loaded models cover (web/served_models.h); null: not reported.
+  nlohmann::json models;
 };
 
 // True for the names and addresses that only this machine reaches: localhost,
