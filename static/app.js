@@ -297,6 +297,7 @@ async function runPredict({ fit = false } = {}) {
     showT0();
     view.setSample(state.target, state.t0);
     view.setPrediction(result);
+    window.dispatchEvent(new CustomEvent('prime:prediction', { detail: result }));  // the runs tab draws beside it
     if (fit) { view.fit(); state.view = view.view; } else if (state.view) view.setView(state.view);
     else { view.fit(); state.view = view.view; }
     showCounts(result);

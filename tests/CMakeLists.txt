@@ -51,6 +51,13 @@ add_test(NAME browser.token_mode
 # One Chromium at a time: two at once on a 2-core runner miss their 30 s waits.
 set_tests_properties(browser.token_mode PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK chromium)
 
+# The runs tab: three shards of `prime eval --out`, served with --runs; the worst sample of the
+# table opens in the view.
+add_test(NAME browser.runs_tab
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_test.sh $<TARGET_FILE:prime> ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test-artifacts/browser runs_browser_test.mjs)
+set_tests_properties(browser.runs_tab PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK chromium)
+
 # Serving off loopback without an access token: prime serve refuses to start and says how
 # (it would otherwise start and hang until the timeout).
 add_test(NAME security.serve_refuses_public_address_without_token
