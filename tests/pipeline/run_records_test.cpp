@@ -3,6 +3,7 @@
 // lone shard file, a malformed per-sample line and a run made on other data are refused with
 // the file (and line) named; imported predictions are scored as `prime eval --import` scores
 // them, so a method's own forecasts imported reproduce its records.
+#include "io/av2_submission.h"
 #include "pipeline/run_records.h"
 #include "pipeline/run_records_fixture.h"
 #include "support/test_support.h"
@@ -143,6 +144,40 @@ TEST(RunRecords, ImportedForecastsOfAMethodReproduceItsRecords) {
   RunRecords strays = read_run((dir / "stray.jsonl").string());
   const std::string why = message_of([&] { score_imported_run(strays, index, settings, json::object()); });
   EXPECT_NE(why.find("no sample " + sample_key(stray["scene"], stray["target"], 3)), std::string::npos) << why;
+}
+
+TEST(RunRecords, AnAv2SubmissionIsARunScoredOnItsScenarios) {
+  // Constant velocity's focal-track forecasts at the AV2 setting, written as a challenge
+  // submission: the run holds one record per focal track with cv's own metrics.
+  const fs::path dir = prime::testing::scratch_dir("run_records/submission");
+  const io::DatasetIndex index = index_or_fail(kSamples);
+  ParamSet params = default_params();
+  apply_setting(params, "av2");
+  const RunSettings settings = RunSettings::from(params);
+  const MethodSet cv({"cv"}, MethodModels{});
+  SampleFilter filter;
+  filter.limit = 10;
+  std::map<std::string, json> focal_records;
+  std::vector<io::SubmissionForecast> submission;
+  for_each_sample(
+      index, filter, settings.samples,
+      [&](const Scene& scene, const PredictionSample& sample, std::size_t i) {
+        if (sample.origin != SampleOrigin::Focal) return;
+        std::map<std::string, Forecast> forecasts;
+        focal_records[sample_key(scene.id, sample.target_id, sample.t0)] = evaluate_sample(scene, sample, i, cv, settings, &forecasts);
+        submission.push_back({scene.id, sample.target_id, forecasts.at("cv").trajectories, forecasts.at("cv").probabilities});
+      },
+      "test");
+  ASSERT_GE(submission.size(), 2u);
+  io::write_av2_submission_file((dir / "cv.parquet").string(), submission);
+  RunRecords run = read_run((dir / "cv.parquet").string());
+  EXPECT_EQ(run.source, RunSource::Submission);
+  score_imported_run(run, index, settings, json::object());
+  ASSERT_EQ(run.records.size(), submission.size());
+  for (const json& r : run.records) {
+    const json& expected = focal_records.at(sample_key(r["scene"], r["target"], r["t0"]));
+    EXPECT_EQ(r["methods"]["cv"], expected["methods"]["cv"]) << r["scene"];
+  }
 }
 
 }  // namespace
