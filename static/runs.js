@@ -313,6 +313,8 @@ function renderRows() {
     const i = Number(node.dataset.row);
     if (i < first || i >= last || node.dataset.filled !== 'true') node.remove(); else keep.set(i, node);
   }
+  // The next page before it scrolls in, in either direction.
+  for (const i of [last + PAGE / 2, first - PAGE / 2]) if (i >= 0 && i < table.total && !rowAt(i)) loadPage(Math.floor(i / PAGE));
   for (let i = first; i < last; ++i) {
     if (keep.has(i)) continue;
     const row = rowAt(i);
