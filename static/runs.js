@@ -385,7 +385,7 @@ async function openSample(run, row) {
   h.set('t0', row.t0);
   const params = runs.byId.get(run.id).params || {};
   for (const k of ['sample.history_s', 'sample.future_s']) if (k in params) h.set(`p.${k}`, params[k]);
-  opened = { run, row, started, record: null, runPrediction: null, forecast: null };
+  opened = { run, row, started, record: null, runPrediction: null, forecast: null, runParams: {}, remaking: false };
   setPanelOpen(false);
   $('run-sample').hidden = false;
   $('run-sample-title').textContent = `${run.id}: ${row.scene.slice(0, 12)}… ${row.target} @${row.t0}`;
@@ -398,12 +398,37 @@ async function openSample(run, row) {
     if (mine !== opened) return;
     opened.record = detail.record;
     opened.forecast = detail.forecast;
-    if (!detail.forecast) {
-      // An eval run keeps metrics, not trajectories: its predictions are made again with the
-      // run's tunables (deterministic; "reproduced" says whether they give the file's numbers).
-      opened.runPrediction = await postJson('/api/predict', { scene: row.scene, target: row.target, t0: row.t0, params: detail.params, states: 'none' });
-    }
+    opened.runParams = detail.params;
+    drawRunSample();
+    // An eval run keeps metrics, not trajectories: its predictions are made again with the
+    // run's tunables (deterministic; "reproduced" says whether they give the file's numbers).
+    // When the live re-run has those tunables it is that prediction; otherwise it is asked for
+    // once the view has its own, so the two do not compete for the workers.
+    if (!detail.forecast) setTimeout(() => remakeRunPrediction(mine), 3000);
+    remakeRunPrediction(mine, false);
+  } catch (e) { showError(e); }
+}
+
+const sameParams = (a, b) => {
+  const ka = Object.keys(a || {}), kb = Object.keys(b || {});
+  return ka.length === kb.length && ka.every((k) => Number(a[k]) === Number(b[k]));
+};
+
+async function remakeRunPrediction(mine, force = true) {
+  if (mine !== opened || !opened.record || opened.forecast || opened.runPrediction || opened.remaking) return;
+  const { record } = opened;
+  const live = liveResult && liveResult.scene === record.scene && liveResult.target === record.target && liveResult.t0 === record.t0 ? liveResult : null;
+  if (live && sameParams(live.params, opened.runParams)) {
+    opened.runPrediction = live;
+    drawRunSample();
+    return;
+  }
+  if (!live && !force) return;  // wait for the view's own prediction first
+  opened.remaking = true;
+  try {
+    const made = await postJson('/api/predict', { scene: record.scene, target: record.target, t0: record.t0, params: opened.runParams, states: 'none' });
     if (mine !== opened) return;
+    opened.runPrediction = made;
     drawRunSample();
   } catch (e) { showError(e); }
 }
@@ -499,7 +524,7 @@ async function start() {
   tab.addEventListener('click', () => setPanelOpen($('runs-panel').hidden));
   $('run-sample-back').addEventListener('click', () => setPanelOpen(true));
   $('run-sample-close').addEventListener('click', () => { $('run-sample').hidden = true; opened = null; });
-  window.addEventListener('prime:prediction', (e) => { liveResult = e.detail; drawRunSample(); });
+  window.addEventListener('prime:prediction', (e) => { liveResult = e.detail; drawRunSample(); remakeRunPrediction(opened, false); });
   if (!runs.list.length) {
     tab.title = 'no runs loaded: start prime serve with --runs PATH (a --per-sample file or an --out shard folder)';
     document.body.dataset.runsReady = 'true';
