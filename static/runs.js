@@ -482,13 +482,13 @@ function drawRunSample() {
     const r = record.methods[m];
     const tr = t.insertRow();
     tr.dataset.method = m;
-    tr.insertCell().textContent = `${run.id} ${m}`;
+    tr.insertCell().textContent = m === run.id ? m : `${run.id} ${m}`;
     for (const k of ['minFDE6', 'minADE6', 'MR6']) Object.assign(tr.insertCell(), { className: 'num', textContent: fmt(r[k]) });
   }
   const remade = opened.runPrediction && opened.runPrediction.metrics && opened.runPrediction.metrics.k6;
   if (remade && run.methods.includes('prime')) {
     const tr = t.insertRow();
-    tr.insertCell().textContent = 're-made with the run\'s tunables';
+    tr.insertCell().textContent = 're-made (run tunables)';
     for (const k of ['minFDE', 'minADE', 'MR']) Object.assign(tr.insertCell(), { className: 'num', textContent: fmt(k === 'MR' ? remade[k] === 1 : remade[k]) });
     const same = Math.abs(remade.minFDE - record.methods.prime.minFDE6) < 1e-9;
     $('run-sample-note').textContent = same ? 'reproduced: the re-made prediction gives the file\'s minFDE6'
@@ -498,7 +498,7 @@ function drawRunSample() {
   if (liveK6) {
     const tr = t.insertRow();
     tr.dataset.method = 'live';
-    tr.insertCell().textContent = 'live re-run (current sliders)';
+    tr.insertCell().textContent = 'live re-run';
     for (const k of ['minFDE', 'minADE', 'MR']) Object.assign(tr.insertCell(), { className: 'num', textContent: fmt(k === 'MR' ? liveK6[k] === 1 : liveK6[k]) });
   }
   $('run-sample-table').replaceChildren(t);
