@@ -3,6 +3,7 @@
 // the file's numbers exactly, each filter keeping exactly the samples that meet it, the
 // histogram counting every sample once, the comparison of two runs, and 400s naming the
 // field for bad query values. Engine headers first: web_client.h pulls in httplib.
+#include "cli/cli_runner.h"
 #include "pipeline/run_records_fixture.h"
 #include "support/test_support.h"
 #include "web/web_client.h"
@@ -210,6 +211,27 @@ TEST(RunsApi, AFolderWithAMissingShardStopsTheServerFromStarting) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("shard 0 of 3 is missing"), std::string::npos) << e.what();
   }
+}
+
+TEST(RunsApi, PrimeServeRefusesAFolderWithAMissingShardNamingIt) {
+  const fs::path root = prime::testing::scratch_dir("runs_api_serve_missing");
+  prime::testing::make_shard_run(root, kSamples, 6);
+  fs::remove(root / "eval-shard-2-of-3.jsonl");
+  // A port held by this test: were the runs not checked, serve would stop at binding it
+  // instead of serving until the test times out.
+  const int held = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(held, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(held, 1), 0);
+  socklen_t length = sizeof address;
+  ::getsockname(held, reinterpret_cast<sockaddr*>(&address), &length);
+  const auto r = prime::testing::run_prime("serve --port " + std::to_string(ntohs(address.sin_port)) + " --data " + kSamples +
+                                           " --runs " + root.string());
+  ::close(held);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("shard 2 of 3 is missing"), std::string::npos) << r.err;
 }
 
 }  // namespace
