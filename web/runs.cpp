@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -206,10 +207,10 @@ std::string run_id_from_path(const std::string& path) {
   return id;
 }
 
-std::string same_file(const std::string& a, const std::string& b) {
+bool same_file(const std::string& a, const std::string& b) {
   std::error_code e1, e2;
   const auto ca = fs::weakly_canonical(a, e1), cb = fs::weakly_canonical(b, e2);
-  return !e1 && !e2 && ca == cb ? "yes" : "no";
+  return !e1 && !e2 && ca == cb;
 }
 
 }  // namespace
@@ -298,7 +299,7 @@ RunIndex::RunIndex(const RunOptions& options, const ParamSet& params) {
                  {"params", changed},
                  {"params_unknown", unknown}};
     listing["served_model"] = meta.contains("model") && meta["model"].is_string()
-                                  ? json(same_file(meta["model"].get<std::string>(), options.served_model) == "yes")
+                                  ? json(same_file(meta["model"].get<std::string>(), options.served_model))
                                   : json(nullptr);
     if (rr.source == pipeline::RunSource::PerSample)
       listing["note"] = "a --per-sample file records no model or tunables; a shard folder (--out) does";
@@ -356,12 +357,11 @@ json RunIndex::samples(const std::string& id, const QueryParams& query) const {
   const std::size_t limit = count_of(query, "limit", 50, 1, kMaxLimit);
   std::vector<const Row*> rows = filtered_rows(run, query, method);
   const bool desc = order == "desc";
-  if (sort == "index" || sort == "scene") {
-    const auto key = [&](const Row* r) {
-      const json& rec = run.record(*r);
-      return sort == "index" ? std::to_string(rec["index"].get<std::size_t>() + 1000000000000ull) : r->key;
-    };
-    std::stable_sort(rows.begin(), rows.end(), [&](const Row* a, const Row* b) { return desc ? key(b) < key(a) : key(a) < key(b); });
+  if (sort == "index") {
+    // Rows are kept in sample order already.
+    if (desc) std::reverse(rows.begin(), rows.end());
+  } else if (sort == "scene") {
+    std::stable_sort(rows.begin(), rows.end(), [&](const Row* a, const Row* b) { return desc ? b->key < a->key : a->key < b->key; });
   } else {
     std::function<double(const Row*)> value;
     if (sort == "oracle_fde") {
