@@ -415,7 +415,7 @@ const sameParams = (a, b) => {
 };
 
 async function remakeRunPrediction(mine, force = true) {
-  if (mine !== opened || !opened.record || opened.forecast || opened.runPrediction || opened.remaking) return;
+  if (!mine || mine !== opened || !opened.record || opened.forecast || opened.runPrediction || opened.remaking) return;
   const { record } = opened;
   const live = liveResult && liveResult.scene === record.scene && liveResult.target === record.target && liveResult.t0 === record.t0 ? liveResult : null;
   if (live && sameParams(live.params, opened.runParams)) {
