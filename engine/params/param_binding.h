@@ -34,7 +34,8 @@ std::vector<ParamSpec> specs_of(const std::vector<ParamBinding<Settings>>& bindi
   for (const auto& b : bindings) {
     const bool is_bool = std::holds_alternative<bool Settings::*>(b.field);
     specs.push_back({b.name, bound_value(defaults, b), is_bool ? 0.0 : b.min, is_bool ? 1.0 : b.max,
-                     is_bool ? 1.0 : b.step, is_bool ? "bool" : b.unit, b.doc});
+                     is_bool ? 1.0 : b.step, is_bool ? "bool" : b.unit, b.doc,
+                     std::holds_alternative<std::size_t Settings::*>(b.field)});
   }
   return specs;
 }

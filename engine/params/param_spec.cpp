@@ -41,6 +41,8 @@ void ParamSet::set(const std::string& name, double value) {
   if (!std::isfinite(value) || value < s.min || value > s.max)
     throw ParamError("parameter " + name + " = " + format_number(value) + " is outside [" +
                      format_number(s.min) + ", " + format_number(s.max) + "] " + s.unit);
+  if (s.integer && value != std::round(value))
+    throw ParamError("parameter " + name + " = " + format_number(value) + " must be a whole number (" + s.unit + ")");
   values_[index_.at(name)] = value;
 }
 

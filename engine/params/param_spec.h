@@ -17,6 +17,8 @@ struct ParamSpec {
   double step = 0.0;   // slider granularity; 1 for integers and switches
   std::string unit;    // "s", "m", "m/s", "count", "bool"...
   std::string doc;
+  // Counts (a std::size_t field): a value must be whole, so 2.5 offsets is refused, not rounded.
+  bool integer = false;
 };
 
 class ParamError : public std::invalid_argument {
