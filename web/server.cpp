@@ -440,6 +440,15 @@ struct Server::Impl {
                send_json(res, 200, *on_worker<std::shared_ptr<const std::string>>(
                                        [this, &id](std::size_t) { return workbench.scene_json(id); }));
              }));
+    http.Get(R"(/api/scenes/([^/]+)/samples)", route([this](const httplib::Request& req, httplib::Response& res) {
+               const std::string id = req.matches[1].str();
+               send_json(res, 200, on_worker<std::string>([this, &id, &req](std::size_t) {
+                                     return workbench.scene_samples(id, req.params).dump();
+                                   }));
+             }));
+    http.Get("/api/methods", route([this](const httplib::Request&, httplib::Response& res) {
+               send_json(res, 200, workbench.methods().dump());
+             }));
     http.Post("/api/predict", route([this](const httplib::Request& req, httplib::Response& res) {
                 const PredictRequest request = workbench.parse_predict(req.body);
                 auto document = workbench.cached_prediction(request);

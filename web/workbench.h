@@ -9,6 +9,7 @@
 // includes httplib.h (whose <resolv.h> breaks Eigen) can include it.
 #include "params/param_spec.h"
 #include "web/api_error.h"
+#include "web/reply_budget.h"
 
 #include <nlohmann/json.hpp>
 
@@ -35,12 +36,15 @@ struct WorkbenchOptions {
   std::size_t result_cache = 128;          // predict answers and figures kept
   std::size_t render_workers = 2;          // one PNG context per worker index
   std::size_t max_jobs = 8;                // failure jobs kept (finished ones are evicted first)
+  ReplyBudget budget;                      // what one predict reply may carry
 };
 
 // Query parameters as the HTTP layer decoded them; a name may repeat ("param").
 using QueryParams = std::multimap<std::string, std::string>;
 
 enum class StateDetailRequest { None, Feasible, All };
+// How the per-step states travel (web/json_views.h): float32 columns (the default) or arrays.
+enum class StateEncoding { Float32, Json };
 
 struct PredictRequest {
   std::string scene;
@@ -48,6 +52,7 @@ struct PredictRequest {
   std::optional<std::size_t> t0;
   ParamSet params;
   StateDetailRequest states = StateDetailRequest::All;
+  StateEncoding encoding = StateEncoding::Float32;
   std::string cache_key;
 };
 
@@ -90,7 +95,13 @@ class Workbench {
   // The same page when every scene on it is summarised already (cheap, for the HTTP
   // thread); nullopt when one would need loading. Bad queries throw ApiError either way.
   std::optional<nlohmann::json> cached_scenes(const QueryParams& query);
+  // The raw recording (what the scene view draws) with its samples on the 10 Hz grid.
   std::shared_ptr<const std::string> scene_json(const std::string& id);
+  // Where samples can be cut under the query's tunables (p.NAME=VALUE): t0 range per
+  // target, the samples, and a hint naming the tunables when there is none.
+  nlohmann::json scene_samples(const std::string& id, const QueryParams& query);
+  // The pipeline's Forecaster registry, with which ones this server runs.
+  nlohmann::json methods() const;
 
   PredictRequest parse_predict(const std::string& body) const;
   std::shared_ptr<const std::string> cached_prediction(const PredictRequest& request);

@@ -70,7 +70,8 @@ TEST(WebApi, ChangingAParameterChangesCountsExactlyAsTheGenerator) {
 TEST(WebApi, PredictCandidatesMatchTheSharedCandidateJson) {
   TestServer server;
   const std::string id = server.get("/api/scenes?limit=1").json()["scenes"][0]["id"];
-  const json api = server.post_json("/api/predict", {{"scene", id}}).json();
+  // The plain-array form is io::candidate_json's exactly (the float32 columns: compact_reply_test.cpp).
+  const json api = server.post_json("/api/predict", {{"scene", id}, {"encoding", "json"}}).json();
   const auto index = prime::io::index_dataset(std::string(PRIME_SOURCE_DIR) + "/samples");
   const prime::Scene scene = prime::io::load_scene(index.scenes.at(0));
   ASSERT_EQ(scene.id, id);

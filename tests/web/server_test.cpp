@@ -130,7 +130,8 @@ TEST(WebApi, SceneDocumentHasMapTracksAndSamples) {
 TEST(WebApi, PredictGivesCandidatesAndSaysNoModel) {
   TestServer server;
   const std::string id = first_scene_id(server);
-  const Reply reply = server.post_json("/api/predict", {{"scene", id}});
+  // States as plain number arrays (the page asks for float32 columns: web_reply_test.cpp).
+  const Reply reply = server.post_json("/api/predict", {{"scene", id}, {"encoding", "json"}});
   ASSERT_EQ(reply.status, 200) << reply.body;
   const json body = reply.json();
   EXPECT_EQ(body["scene"], id);
@@ -157,7 +158,7 @@ TEST(WebApi, PredictGivesCandidatesAndSaysNoModel) {
   EXPECT_EQ(body["ground_truth"]["x"].size(), body["sample"]["future_steps"].get<std::size_t>());
   EXPECT_EQ(reply.header("X-Prime-Cache"), "miss");
   // The same request again comes from the result cache, byte for byte.
-  const Reply again = server.post_json("/api/predict", {{"scene", id}});
+  const Reply again = server.post_json("/api/predict", {{"scene", id}, {"encoding", "json"}});
   EXPECT_EQ(again.header("X-Prime-Cache"), "hit");
   EXPECT_EQ(again.body, reply.body);
   // Fewer states on request.
