@@ -1,7 +1,8 @@
 // The PRIME workbench page: scene list, scene view, constraint sliders built from
 // /api/params, candidate inspector, metrics and the failure browser. The whole view state
+// (scene, sample, layers, tunables, pan/zoom, open tab, compare pin, selected candidate)
 // lives in the URL hash, so a link reproduces what is on screen.
-import { ApiError, getJson, postJson } from './api.js';
+import { ApiError, getJson, predict } from './api.js';
 import { linePlot } from './plots.js';
 import { ParamsPanel } from './params_panel.js';
 import { LAYERS, SceneView } from './scene_view.js';
@@ -9,11 +10,17 @@ import { LAYERS, SceneView } from './scene_view.js';
 const $ = (id) => document.getElementById(id);
 const PAGE_SIZE = 20;
 const DEFAULT_LAYERS = LAYERS.filter((l) => !l.optional).map((l) => l.name);
+const TABS = ['constraints', 'inspector', 'metrics', 'failures', 'compare'];
+const PLAY_STEPS_PER_S = 10;  // the benchmark grid's rate
+const PREFETCH = 6;           // steps fetched ahead while playing
 
 const state = {
   scene: null, target: null, t0: null,
   layers: new Set(DEFAULT_LAYERS), hiddenReasons: new Set(),
   params: {}, view: null,
+  tab: 'constraints',
+  pin: null,        // the pinned parameters (A) of the compare tab, or null
+  selection: null,  // {path, speed_index, offset_index}: a candidate's identity
 };
 const page = { offset: 0, filter: '', total: 0 };
 let sceneDoc = null;
@@ -22,8 +29,10 @@ let previousFeasible = null;  // keys of the last run's feasible candidates, for
 let predictSerial = 0;
 let paramsPanel = null;
 let playing = null;
+let specs = [];
+let lastFailures = null;
 
-// ---------- errors ----------
+// ---------- errors and notes ----------
 function showError(error) {
   const field = error instanceof ApiError && error.field ? ` (field: ${error.field})` : '';
   const status = error instanceof ApiError ? `${error.status}: ` : '';
@@ -32,8 +41,30 @@ function showError(error) {
 }
 function clearError() { $('error').hidden = true; }
 $('error-close').addEventListener('click', clearError);
+// A word about the page itself (a URL value reset, a selection cleared): shown until dismissed.
+function showNote(text) {
+  $('note-text').textContent = text;
+  $('note').hidden = !text;
+}
+$('note-close').addEventListener('click', () => showNote(''));
 
 // ---------- URL hash ----------
+const identityText = (s) => `${s.path}.${s.speed_index}.${s.offset_index}`;
+function identityOf(text) {
+  const parts = String(text).split('.').map(Number);
+  return parts.length === 3 && parts.every(Number.isInteger) && parts.every((v) => v >= 0)
+    ? { path: parts[0], speed_index: parts[1], offset_index: parts[2] } : null;
+}
+const paramsText = (params) => Object.entries(params).map(([k, v]) => `${k}:${v}`).join(';');
+function paramsOf(text) {
+  const out = {};
+  for (const item of String(text).split(';').filter(Boolean)) {
+    const i = item.lastIndexOf(':');
+    out[item.slice(0, i)] = Number(item.slice(i + 1));
+  }
+  return out;
+}
+
 function writeHash() {
   const h = new URLSearchParams();
   if (state.scene) h.set('scene', state.scene);
@@ -44,6 +75,9 @@ function writeHash() {
   if (state.hiddenReasons.size) h.set('hide', [...state.hiddenReasons].join(','));
   for (const [k, v] of Object.entries(state.params)) h.set(`p.${k}`, v);
   if (state.view) h.set('view', [state.view.cx, state.view.cy, state.view.w].map((v) => v.toFixed(2)).join(','));
+  if (state.tab !== 'constraints') h.set('tab', state.tab);
+  if (state.pin) h.set('pin', paramsText(state.pin));
+  if (state.selection) h.set('sel', identityText(state.selection));
   const text = h.toString();
   if (location.hash.slice(1) !== text) history.replaceState(null, '', `#${text}`);
   updateDownloads();
@@ -53,16 +87,43 @@ function readHash() {
   const h = new URLSearchParams(location.hash.slice(1));
   state.scene = h.get('scene');
   state.target = h.get('target');
-  state.t0 = h.has('t0') ? Number(h.get('t0')) : null;
+  state.t0 = h.has('t0') && /^\d+$/.test(h.get('t0')) ? Number(h.get('t0')) : null;
   state.layers = new Set(h.has('layers') ? h.get('layers').split(',').filter(Boolean) : DEFAULT_LAYERS);
   state.hiddenReasons = new Set(h.has('hide') ? h.get('hide').split(',').filter(Boolean) : []);
   state.params = {};
-  for (const [k, v] of h) if (k.startsWith('p.')) state.params[k.slice(2)] = Number(v);
+  for (const [k, v] of h) if (k.startsWith('p.')) state.params[k.slice(2)] = v === '' ? NaN : Number(v);
   const view = h.get('view');
   if (view) {
     const [cx, cy, w] = view.split(',').map(Number);
     state.view = [cx, cy, w].every(Number.isFinite) && w > 0 ? { cx, cy, w } : null;
   } else state.view = null;
+  state.tab = TABS.includes(h.get('tab')) ? h.get('tab') : 'constraints';
+  state.pin = h.has('pin') ? paramsOf(h.get('pin')) : null;
+  state.selection = h.has('sel') ? identityOf(h.get('sel')) : null;
+}
+
+// Why a tunable's value cannot be used, or '' when it can.
+function paramProblem(name, value) {
+  const spec = specs.find((s) => s.name === name);
+  if (!spec) return `${name} is not a tunable`;
+  if (!Number.isFinite(value)) return `${name} expects a number`;
+  if (value < spec.min || value > spec.max) return `${name} = ${value} is outside [${spec.min}, ${spec.max}]${spec.unit ? ' ' + spec.unit : ''}`;
+  if ((spec.integer || spec.unit === 'bool') && !Number.isInteger(value)) return `${name} = ${value} must be a whole number`;
+  return '';
+}
+
+// Tunables from the URL checked against /api/params: a bad one is reset to its default, and
+// the page says which and why (the slider never shows one value while the page sends another).
+function checkParams(params, where) {
+  const problems = [];
+  for (const [name, value] of Object.entries(params)) {
+    const problem = paramProblem(name, value);
+    if (!problem) continue;
+    const spec = specs.find((s) => s.name === name);
+    problems.push(`${problem}: reset to ${spec ? `the default ${spec.default}` : 'nothing (ignored)'}`);
+    delete params[name];
+  }
+  return problems.length ? `The link's ${where}: ${problems.join('; ')}.` : '';
 }
 
 function updateDownloads() {
@@ -70,10 +131,16 @@ function updateDownloads() {
   if (state.scene) q.set('scene', state.scene);
   if (state.target) q.set('target', state.target);
   if (state.t0 !== null) q.set('t0', state.t0);
-  const serverLayers = ['drivable', 'map', 'agents', 'paths', 'rejected', 'candidates', 'history', 'gt'];
-  if (prediction && prediction.prediction) serverLayers.push('selected');
+  const serverLayers = LAYERS.map((l) => l.name).filter((l) => l !== 'scores' && (l !== 'selected' || (prediction && prediction.prediction)));
   q.set('layers', serverLayers.filter((l) => state.layers.has(l)).join(',') || 'map');
   for (const [k, v] of Object.entries(state.params)) q.append('param', `${k}=${v}`);
+  // Exactly what is on screen: the view's centre and width, at the canvas's size, no legend.
+  if (state.view) {
+    const { width, height } = view.size();
+    q.set('view', [state.view.cx, state.view.cy, state.view.w].map((v) => v.toFixed(3)).join(','));
+    q.set('size', `${Math.min(4096, width)}x${Math.min(4096, height)}`);
+    q.set('no-legend', '1');
+  }
   for (const [id, ext] of [['download-svg', 'svg'], ['download-png', 'png']]) {
     $(id).href = state.scene ? `/api/figure.${ext}?${q}` : '#';
     $(id).setAttribute('download', `${state.scene || 'figure'}_${state.target || ''}_${state.t0 ?? ''}.${ext}`);
@@ -82,11 +149,18 @@ function updateDownloads() {
 
 // ---------- view ----------
 const view = new SceneView($('view'), {
-  onPickAgent: (id) => { if (id !== state.target) { state.target = id; state.t0 = clampT0(state.t0); writeHash(); fillTargets(); runPredict(); } },
-  onPickCandidate: (selection) => { view.select(selection); showInspector(selection); selectTab('inspector'); },
-  onHoverCandidate: (selection) => showInspector(selection),
+  onPickAgent: (id) => {
+    if (id === state.target) return;
+    stopPlaying();
+    state.target = id;
+    state.t0 = clampT0(state.t0);
+    writeHash(); fillTargets(); runPredict();
+  },
+  onPickCandidate: (selection) => { selectCandidate(selection); selectTab('inspector'); },
+  onHoverCandidate: (selection, x, y) => showTooltip(selection, x, y),
   onViewChange: (v) => { state.view = v; writeHash(); },
 });
+window.workbench = { view, state };  // for the browser test and the benchmark
 
 function buildLayerToggles() {
   const box = $('layers');
@@ -125,6 +199,37 @@ function buildLegend() {
       if (n && !state.hiddenReasons.has(r.name)) row(r.colour, `rejected: ${r.name} (${n})`);
     }
   }
+  if (pinned) { row('#1a7f37', 'gained vs A'); row('#c62828', 'lost vs A'); }
+}
+
+// The hover tooltip: what a candidate is, where it ends, and how it fared.
+function showTooltip(selection, clientX, clientY) {
+  const tip = $('tooltip');
+  const c = view.candidate(selection);
+  if (!c) { tip.hidden = true; return; }
+  const lines = [`path ${c.path} · speed #${c.speed_index} · offset #${c.offset_index}`,
+    `end speed ${c.end_speed} m/s · end offset ${c.end_offset} m`];
+  if (c.feasible) {
+    const p = prediction.prediction;
+    if (p) {
+      const rank = p.trajectories.findIndex((t) => t.candidate_index === selection.index);
+      const score = p.scores[selection.index];
+      lines.push(`score ${score !== undefined ? score.toExponential(2) : '–'} · ${rank >= 0 ? `selected rank ${rank + 1} of ${p.k}` : `score rank ${scoreRank(selection.index)} of ${p.scores.length}`}`);
+    } else lines.push('feasible (no model: no score)');
+  } else {
+    lines.push(`rejected: ${c.reason} at step ${c.reject_step} (t = ${c.reject_t} s)`);
+  }
+  tip.textContent = lines.join('\n');
+  const wrap = $('view-wrap').getBoundingClientRect();
+  tip.style.left = `${clientX - wrap.left + 14}px`;
+  tip.style.top = `${clientY - wrap.top + 14}px`;
+  tip.hidden = false;
+}
+function scoreRank(index) {
+  const scores = prediction.prediction.scores;
+  let rank = 1;
+  for (const s of scores) if (s > scores[index]) ++rank;
+  return rank;
 }
 
 // ---------- scene list ----------
@@ -156,7 +261,8 @@ async function loadSceneList() {
     $('page-info').textContent = page.total ? `${page.offset + 1}–${last} of ${page.total}` : 'no scene matches';
     $('page-prev').disabled = page.offset === 0;
     $('page-next').disabled = last >= page.total;
-  } catch (e) { showError(e); }
+    return list;
+  } catch (e) { showError(e); return null; }
 }
 let filterTimer = null;
 $('scene-filter').addEventListener('input', () => {
@@ -167,38 +273,47 @@ $('page-prev').addEventListener('click', () => { page.offset = Math.max(0, page.
 $('page-next').addEventListener('click', () => { page.offset += PAGE_SIZE; loadSceneList(); });
 
 // ---------- scene and sample ----------
-function historySteps() {
-  const s = state.params['sample.history_s'] ?? specDefault('sample.history_s', 2);
-  return Math.round(s / sceneDoc.dt);
-}
-function futureSteps() {
-  const s = state.params['sample.future_s'] ?? specDefault('sample.future_s', 3);
-  return Math.round(s / sceneDoc.dt);
-}
-let specs = [];
-function specDefault(name, fallback) {
-  const s = specs.find((p) => p.name === name);
-  return s ? s.default : fallback;
-}
+// Where samples can be cut (server: /api/scenes/{id}, on the 10 Hz grid): the t0 range of
+// the current target, or of the scene when the target has none.
 function t0Range() {
-  return { min: Math.max(0, historySteps() - 1), max: Math.max(0, sceneDoc.num_steps - futureSteps() - 1) };
+  const s = sceneDoc && sceneDoc.sampling;
+  if (!s || !s.t0_range) return null;
+  const t = s.targets.find((x) => x.id === state.target);
+  return t ? { min: t.t0_min, max: t.t0_max } : { min: s.t0_range.min, max: s.t0_range.max };
 }
 function clampT0(t0) {
-  if (t0 === null || !sceneDoc) return t0;
-  const { min, max } = t0Range();
-  return Math.min(max, Math.max(min, t0));
+  const range = t0Range();
+  if (t0 === null || !range) return t0;
+  return Math.min(range.max, Math.max(range.min, t0));
+}
+const SAMPLE_GROUP = 'sample.';
+function sampleQuery() {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(state.params)) if (k.startsWith(SAMPLE_GROUP)) q.set(`p.${k}`, v);
+  return q.toString();
+}
+let samplingKey = '';
+async function refreshSampling() {
+  const key = `${state.scene}?${sampleQuery()}`;
+  if (!sceneDoc || key === samplingKey) return;
+  sceneDoc.sampling = await getJson(`/api/scenes/${encodeURIComponent(state.scene)}/samples?${sampleQuery()}`);
+  sceneDoc.samples = sceneDoc.sampling.samples;
+  samplingKey = key;
 }
 
 async function openScene(id, fromHash = false) {
   try {
     stopPlaying();
     sceneDoc = await getJson(`/api/scenes/${encodeURIComponent(id)}`);
+    samplingKey = `${id}?`;
     state.scene = id;
+    await refreshSampling();
     if (!fromHash) {
       const first = sceneDoc.samples[0];
       state.target = first ? first.target : null;
       state.t0 = first ? first.t0 : null;
       state.view = null;
+      state.selection = null;
     }
     $('scene-title').textContent = `${sceneDoc.id} · ${sceneDoc.format} · ${sceneDoc.duration_s.toFixed(1)} s`;
     for (const b of document.querySelectorAll('#scene-list button')) b.classList.toggle('active', b.dataset.scene === id);
@@ -207,57 +322,113 @@ async function openScene(id, fromHash = false) {
     view.setScene(sceneDoc);
     fillTargets();
     writeHash();
-    await runPredict({ fit: !state.view });
+    if (!showSampleHint()) await runPredict({ fit: !state.view });
+    else { view.setSample(state.target, state.t0 ?? 0); view.fit(); state.view = view.view; writeHash(); }
   } catch (e) { showError(e); }
+}
+
+// A scene no sample can be cut from (too short for history + future, nothing moves...):
+// says which tunables would make it usable, instead of an error about target and t0.
+function showSampleHint() {
+  const s = sceneDoc.sampling;
+  const unusable = !s.usable && !(state.target && state.t0 !== null && s.t0_range);
+  $('sample-hint').textContent = unusable ? s.hint || 'no sample with these settings' : '';
+  $('sample-hint').hidden = !unusable;
+  $('t0').disabled = !s.t0_range;
+  return unusable;
 }
 
 function fillTargets() {
   const select = $('target');
   select.replaceChildren();
+  const usable = new Set(sceneDoc.sampling.targets.map((t) => t.id));
   for (const t of sceneDoc.tracks.filter((t) => t.vehicle)) {
     const o = document.createElement('option');
     o.value = t.id;
-    o.textContent = `${t.id}${t.role === 'focal' ? ' (focal)' : t.role === 'scored' ? ' (scored)' : ''}`;
+    o.textContent = `${t.id}${t.role === 'focal' ? ' (focal)' : t.role === 'scored' ? ' (scored)' : ''}${usable.has(t.id) ? '' : ' (no full window)'}`;
     select.appendChild(o);
   }
   if (state.target) select.value = state.target;
-  const { min, max } = t0Range();
+  const range = t0Range() || { min: 0, max: 0 };
   const slider = $('t0');
-  slider.min = min;
-  slider.max = max;
-  slider.value = state.t0 ?? min;
+  slider.min = range.min;
+  slider.max = range.max;
+  slider.value = state.t0 ?? range.min;
   showT0();
 }
 
 function showT0() {
-  $('t0-label').textContent = state.t0 === null ? '–' : `${state.t0} (${(state.t0 * sceneDoc.dt).toFixed(1)} s)`;
+  const dt = sceneDoc && sceneDoc.sampling ? sceneDoc.sampling.dt : 0.1;
+  $('t0-label').textContent = state.t0 === null ? '–' : `${state.t0} (${(state.t0 * dt).toFixed(1)} s)`;
 }
 
-$('target').addEventListener('change', () => { state.target = $('target').value; writeHash(); runPredict(); });
-let t0Timer = null;
-function setT0(t0, immediate = false) {
+$('target').addEventListener('change', () => {
+  stopPlaying();
+  state.target = $('target').value;
+  state.t0 = clampT0(state.t0);
+  fillTargets();
+  writeHash();
+  runPredict();
+});
+function setT0(t0) {
   if (!sceneDoc) return;
   state.t0 = clampT0(t0);
   $('t0').value = state.t0;
   showT0();
   writeHash();
-  clearTimeout(t0Timer);
-  if (immediate) return runPredict();
-  t0Timer = setTimeout(runPredict, 120);
+  return runPredict();
 }
-$('t0').addEventListener('input', () => setT0(Number($('t0').value)));
+$('t0').addEventListener('input', () => { stopPlaying(); setT0(Number($('t0').value)); });
 
-function stopPlaying() { if (playing) { playing = null; $('play').textContent = '▶'; } }
+// ---------- playback: 10 steps/s with the next steps fetched ahead ----------
+const ahead = new Map();  // request key -> Promise of the reply
+function requestBody(t0, params = state.params) {
+  const body = { scene: state.scene, params };
+  if (state.target) body.target = state.target;
+  if (t0 !== null && t0 !== undefined) body.t0 = t0;
+  return body;
+}
+function fetchAhead(body) {
+  const key = JSON.stringify(body);
+  if (!ahead.has(key)) {
+    const p = predict(body);
+    p.catch(() => ahead.delete(key));
+    ahead.set(key, p);
+    if (ahead.size > 12) ahead.delete(ahead.keys().next().value);  // replies of 8,000 candidates are tens of MB decoded
+  }
+  return ahead.get(key);
+}
+function stopPlaying() {
+  if (!playing) return;
+  playing = null;
+  $('play').textContent = '▶';
+  document.body.dataset.playing = 'false';
+}
 $('play').addEventListener('click', async () => {
   if (playing) return stopPlaying();
-  const token = {};
+  const range = t0Range();
+  if (!range) return;
+  const token = { steps: 0, started: performance.now() };
   playing = token;
+  window.workbench.playback = token;
   $('play').textContent = '❚❚';
+  document.body.dataset.playing = 'true';
+  if (state.t0 >= range.max) state.t0 = range.min;
+  let due = performance.now();
   while (playing === token) {
-    const { max } = t0Range();
-    if (state.t0 >= max) { stopPlaying(); break; }
-    await setT0(state.t0 + 1, true);
-    await new Promise((r) => setTimeout(r, 150));
+    const t0 = state.t0 + 1;
+    if (t0 > range.max) { stopPlaying(); break; }
+    for (let k = 0; k < PREFETCH && t0 + k <= range.max; ++k) fetchAhead(requestBody(t0 + k));
+    let result;
+    try { result = await fetchAhead(requestBody(t0)); } catch (e) { showError(e); stopPlaying(); break; }
+    if (playing !== token) break;
+    due += 1000 / PLAY_STEPS_PER_S;
+    const wait = due - performance.now();
+    if (wait > 0) await new Promise((r) => setTimeout(r, wait)); else due = performance.now();
+    if (playing !== token) break;
+    ++predictSerial;  // a slider request still in flight must not overwrite the playback
+    showPrediction(result, {});
+    token.steps += 1;
   }
 });
 
@@ -266,6 +437,7 @@ document.addEventListener('keydown', (e) => {
   if ((tag === 'INPUT' && e.target.type !== 'checkbox') || tag === 'SELECT' || tag === 'TEXTAREA') return;
   if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
     e.preventDefault();
+    stopPlaying();
     setT0((state.t0 ?? 0) + (e.key === 'ArrowRight' ? 1 : -1) * (e.shiftKey ? 10 : 1));
   } else if (e.key === ' ' && tag !== 'BUTTON') {
     e.preventDefault();
@@ -278,58 +450,117 @@ document.addEventListener('keydown', (e) => {
 // ---------- prediction ----------
 function candidateKey(c) { return `${c.path}|${c.speed_index}|${c.offset_index}`; }
 
+// One request in flight at a time: a change while one runs is sent the moment it returns
+// (with the state as it is then), so a slider drag costs one round trip per answer and no
+// fixed debounce delay.
+let inFlight = false;
+let again = null;
 async function runPredict({ fit = false } = {}) {
   if (!state.scene) return;
+  if (inFlight) { again = { fit: fit || (again && again.fit) }; return; }
+  inFlight = true;
   const serial = ++predictSerial;
   $('busy').hidden = false;
+  document.body.dataset.busy = 'true';
   try {
-    const body = { scene: state.scene, params: state.params };
-    if (state.target) body.target = state.target;
-    if (state.t0 !== null) body.t0 = state.t0;
-    const result = await postJson('/api/predict', body);
-    if (serial !== predictSerial) return;  // a newer request superseded this one
-    clearError();
-    prediction = result;
-    state.target = result.target;
-    state.t0 = result.t0;
-    $('target').value = state.target;
-    $('t0').value = state.t0;
-    showT0();
-    view.setSample(state.target, state.t0);
-    view.setPrediction(result);
-    if (fit) { view.fit(); state.view = view.view; } else if (state.view) view.setView(state.view);
-    else { view.fit(); state.view = view.view; }
-    showCounts(result);
-    showReasons(result);
-    showMetrics(result);
-    buildLegend();
-    if (pinned) updateCompare(result).catch(showError);
-    $('inspector').replaceChildren();
-    $('inspector-empty').hidden = false;
-    writeHash();
+    const result = await fetchAhead(requestBody(state.t0));
+    if (serial === predictSerial && !again) showPrediction(result, { fit });
   } catch (e) {
-    if (serial === predictSerial) showError(e);
+    if (serial === predictSerial && !again) showError(e);
   } finally {
-    if (serial === predictSerial) $('busy').hidden = true;
+    inFlight = false;
+    if (again) {
+      const next = again;
+      again = null;
+      runPredict(next);
+    } else if (serial === predictSerial) { $('busy').hidden = true; document.body.dataset.busy = 'false'; }
   }
 }
 
+function showPrediction(result, { fit = false }) {
+  clearError();
+  $('sample-hint').hidden = true;
+  prediction = result;
+  state.target = result.target;
+  state.t0 = result.t0;
+  $('target').value = state.target;
+  $('t0').value = state.t0;
+  showT0();
+  view.setSample(state.target, state.t0);
+  view.setPrediction(result);
+  if (fit || !state.view) { view.fit(); state.view = view.view; } else view.setView(state.view);
+  showCounts(result);
+  showReasons(result);
+  showMetrics(result);
+  followSelection(result);
+  if (pinned) updateCompare(result).catch(showError);
+  else view.setDelta(null);
+  buildLegend();
+  writeHash();
+  const drawn = Number(document.body.dataset.drawn || 0) + 1;
+  if (drawn === 1) performance.mark('prime-first-prediction');
+  document.body.dataset.drawn = String(drawn);
+}
+
+// The selection is a candidate's identity (path, speed index, offset index): after any
+// change it follows that candidate into the new set, or is cleared with a word.
+function findCandidate(p, identity) {
+  for (const kind of ['feasible', 'rejected']) {
+    const list = p[`${kind}_candidates`];
+    const index = list.findIndex((c) => c.path === identity.path && c.speed_index === identity.speed_index && c.offset_index === identity.offset_index);
+    if (index >= 0) return { kind, index };
+  }
+  return null;
+}
+function followSelection(p) {
+  if (!state.selection) { view.select(null); showInspector(null); return; }
+  const found = findCandidate(p, state.selection);
+  if (found) {
+    view.select(found);
+    showInspector(found);
+  } else {
+    showNote(`Selection cleared: candidate path ${state.selection.path}, speed #${state.selection.speed_index}, offset #${state.selection.offset_index} is not in this candidate set.`);
+    state.selection = null;
+    view.select(null);
+    showInspector(null);
+  }
+}
+function selectCandidate(selection) {
+  const c = view.candidate(selection);
+  state.selection = c ? { path: c.path, speed_index: c.speed_index, offset_index: c.offset_index } : null;
+  view.select(c ? selection : null);
+  showInspector(c ? selection : null);
+  writeHash();
+}
+
 // Compare mode: A is a pinned parameter set, B the current one, on the same sample.
-let pinned = null;  // { params, result }
+let pinned = null;  // { params, result, sample }
 const compareView = new SceneView($('compare-view'), {
   onPickAgent: () => {}, onPickCandidate: () => {}, onViewChange: () => {},
 });
 
+let compareSerial = 0;
 async function updateCompare(b) {
   if (!pinned) return;
+  const serial = ++compareSerial;
   const sample = `${b.scene}|${b.target}|${b.t0}`;
-  if (pinned.sample !== sample) {
-    // The sample moved: run A's parameters on the new sample too.
-    const body = { scene: b.scene, target: b.target, t0: b.t0, params: pinned.params };
-    pinned.result = await postJson('/api/predict', body);
-    pinned.sample = sample;
+  $('compare-busy').hidden = false;
+  document.body.dataset.compareBusy = 'true';
+  try {
+    if (pinned.sample !== sample) {
+      // The sample moved: run A's parameters on the new sample too.
+      const result = await fetchAhead({ scene: b.scene, target: b.target, t0: b.t0, params: pinned.params });
+      if (serial !== compareSerial) return;
+      pinned.result = result;
+      pinned.sample = sample;
+    }
+    showCompare(pinned.result, b);
+  } finally {
+    if (serial === compareSerial) { $('compare-busy').hidden = true; document.body.dataset.compareBusy = 'false'; }
   }
-  const a = pinned.result;
+}
+
+function showCompare(a, b) {
   compareView.setScene(sceneDoc);
   compareView.setSample(b.target, b.t0);
   compareView.setPrediction(a);
@@ -337,9 +568,9 @@ async function updateCompare(b) {
   if (state.view) compareView.setView(state.view); else compareView.fit();
   const aKeys = new Set(a.feasible_candidates.map(candidateKey));
   const bKeys = new Set(b.feasible_candidates.map(candidateKey));
-  let gained = 0, lost = 0;
-  for (const k of bKeys) if (!aKeys.has(k)) ++gained;
-  for (const k of aKeys) if (!bKeys.has(k)) ++lost;
+  const gained = b.feasible_candidates.filter((c) => !aKeys.has(candidateKey(c)));
+  const lost = a.feasible_candidates.filter((c) => !bKeys.has(candidateKey(c)));
+  view.setDelta({ gained, lost });
   const rows = [['feasible', a.counts.feasible, b.counts.feasible], ['candidates', a.counts.candidates, b.counts.candidates],
                 ['reachable paths', a.counts.reachable_paths, b.counts.reachable_paths]];
   for (const reason of Object.keys(b.rejected_by_reason)) rows.push([`rejected: ${reason}`, a.rejected_by_reason[reason], b.rejected_by_reason[reason]]);
@@ -354,9 +585,9 @@ async function updateCompare(b) {
     for (const v of [name, va, vb]) tr.insertCell().textContent = typeof v === 'number' ? +v.toFixed(3) : String(v ?? '–');
   }
   const delta = table.insertRow();
-  delta.insertCell().textContent = 'B vs A';
-  Object.assign(delta.insertCell(), { className: 'gain', textContent: `+${gained} gained` });
-  Object.assign(delta.insertCell(), { className: 'loss', textContent: `−${lost} lost` });
+  delta.insertCell().textContent = 'B vs A (drawn on the map)';
+  Object.assign(delta.insertCell(), { className: 'gain', textContent: `+${gained.length} gained` });
+  Object.assign(delta.insertCell(), { className: 'loss', textContent: `−${lost.length} lost` });
   const changed = Object.keys({ ...pinned.params, ...state.params })
     .filter((k) => pinned.params[k] !== state.params[k])
     .map((k) => `${k}: ${pinned.params[k] ?? 'default'} → ${state.params[k] ?? 'default'}`);
@@ -364,20 +595,43 @@ async function updateCompare(b) {
   note.className = 'muted';
   note.textContent = changed.length ? `parameters changed: ${changed.join(', ')}` : 'same parameters as A';
   $('compare').replaceChildren(table, note);
+  buildLegend();
 }
 
+function pin(params, result) {
+  pinned = { params: { ...params }, result, sample: result ? `${result.scene}|${result.target}|${result.t0}` : '' };
+  state.pin = { ...params };
+  $('unpin-a').hidden = false;
+  writeHash();
+}
 $('pin-a').addEventListener('click', () => {
   if (!prediction) return;
-  pinned = { params: { ...state.params }, result: prediction, sample: `${prediction.scene}|${prediction.target}|${prediction.t0}` };
-  $('unpin-a').hidden = false;
+  pin(state.params, prediction);
   updateCompare(prediction).catch(showError);
 });
 $('unpin-a').addEventListener('click', () => {
   pinned = null;
+  state.pin = null;
   $('unpin-a').hidden = true;
   $('compare').replaceChildren();
-  $('compare-view').replaceChildren();
+  compareView.setScene(null);
+  view.setDelta(null);
+  buildLegend();
+  writeHash();
 });
+
+// The methods of the pipeline's Forecaster registry, and which this server runs.
+async function loadMethods() {
+  const { methods } = await getJson('/api/methods');
+  const ul = $('methods');
+  ul.replaceChildren();
+  for (const m of methods) {
+    const li = document.createElement('li');
+    li.dataset.method = m.name;
+    li.textContent = `${m.name}${m.served ? ' (served here)' : ''}: ${m.doc}`;
+    ul.appendChild(li);
+  }
+}
 
 function showCounts(p) {
   $('count-feasible').textContent = p.counts.feasible;
@@ -471,12 +725,73 @@ function showMetrics(p) {
   badge.title = p.model.message || '';
 }
 
+// The metric over every t0 of the current target (one lean request per step, on demand).
+const STRIP_METRICS = {
+  oracleFDE: (p) => (p.oracle ? p.oracle.fde : null),
+  minFDE6: (p) => (p.metrics && p.metrics.k6 ? p.metrics.k6.minFDE : null),
+  minFDE1: (p) => (p.metrics && p.metrics.k1 ? p.metrics.k1.minFDE : null),
+  feasible: (p) => p.counts.feasible,
+};
+let stripSerial = 0;
+const STRIP_POINTS = 40;
+async function drawStrip() {
+  const range = t0Range();
+  if (!range || !state.scene) return;
+  const serial = ++stripSerial;
+  const metric = $('strip-metric').value;
+  const values = [];
+  const canvas = $('strip');
+  $('strip-status').textContent = 'computing…';
+  // At most STRIP_POINTS steps (every k-th on a long range), two requests in flight (the
+  // server's workers), without per-step states.
+  const stride = Math.max(1, Math.ceil((range.max - range.min + 1) / STRIP_POINTS));
+  const steps = [];
+  for (let t0 = range.min; t0 <= range.max; t0 += stride) steps.push(t0);
+  const worker = async () => {
+    while (steps.length && serial === stripSerial) {
+      const t0 = steps.shift();
+      try {
+        const p = await predict({ ...requestBody(t0), states: 'none' });
+        values.push({ t0, value: STRIP_METRICS[metric](p) });
+      } catch { values.push({ t0, value: null }); }
+      if (serial === stripSerial) paintStrip(canvas, values, range, stride);
+    }
+  };
+  await Promise.all([worker(), worker()]);
+  if (serial !== stripSerial) return;
+  canvas.dataset.points = String(values.filter((v) => v.value !== null).length);
+  $('strip-status').textContent = `${metric} over t0 ${range.min}..${range.max} of ${state.target} (click to go there)`;
+}
+function paintStrip(canvas, values, range, stride) {
+  const ctx = canvas.getContext('2d');
+  const W = canvas.width = canvas.clientWidth * (window.devicePixelRatio || 1);
+  const H = canvas.height = canvas.clientHeight * (window.devicePixelRatio || 1);
+  ctx.clearRect(0, 0, W, H);
+  const finite = values.filter((v) => Number.isFinite(v.value));
+  const hi = Math.max(1e-9, ...finite.map((v) => v.value));
+  const x = (t0) => ((t0 - range.min + 0.5) / (range.max - range.min + 1)) * W;
+  ctx.fillStyle = '#2f6fde';
+  const bar = Math.max(2, (W * stride) / (range.max - range.min + 1) - 2);
+  for (const v of finite) {
+    const h = (v.value / hi) * (H - 4);
+    ctx.fillRect(x(v.t0) - bar / 2, H - h, bar, h);
+  }
+  if (state.t0 !== null) { ctx.fillStyle = '#d62728'; ctx.fillRect(x(state.t0) - 1, 0, 2, H); }
+  canvas.onclick = (e) => {
+    const r = canvas.getBoundingClientRect();
+    const t0 = range.min + Math.floor(((e.clientX - r.left) / r.width) * (range.max - range.min + 1));
+    stopPlaying();
+    setT0(t0);
+  };
+}
+$('strip-run').addEventListener('click', () => drawStrip().catch(showError));
+
 function showInspector(selection) {
   const c = view.candidate(selection);
   const box = $('inspector');
   box.replaceChildren();
+  $('inspector-empty').hidden = !!c;
   if (!c) return;
-  $('inspector-empty').hidden = true;
   const rows = [
     ['status', c.feasible ? 'feasible' : `rejected: ${c.reason}`],
     ['path', c.path], ['end speed v_i', `${c.end_speed} m/s`], ['end offset d_j', `${c.end_offset} m`],
@@ -492,20 +807,24 @@ function showInspector(selection) {
     rows.push(['score', 'no model loaded']);
   }
   box.appendChild(kvTable(rows));
+  box.dataset.identity = identityText(c);
   if (!c.states) return;
   const L = prediction.limits;
   const reject = c.feasible ? -1 : c.reject_step;
-  box.appendChild(linePlot({ title: 'speed', unit: 'm/s', t: c.states.t, series: c.states.v, limits: [L.max_speed], rejectIndex: reject }));
-  box.appendChild(linePlot({ title: 'acceleration', unit: 'm/s²', t: c.states.t, series: c.states.a, limits: [L.max_accel, -L.max_accel], rejectIndex: reject }));
-  box.appendChild(linePlot({ title: 'curvature', unit: '1/m', t: c.states.t, series: c.states.kappa, limits: [L.max_curvature, -L.max_curvature], rejectIndex: reject }));
+  const arr = (a) => Array.from(a);
+  box.appendChild(linePlot({ title: 'speed', unit: 'm/s', t: arr(c.states.t), series: arr(c.states.v), limits: [L.max_speed], rejectIndex: reject }));
+  box.appendChild(linePlot({ title: 'acceleration', unit: 'm/s²', t: arr(c.states.t), series: arr(c.states.a), limits: [L.max_accel, -L.max_accel], rejectIndex: reject }));
+  box.appendChild(linePlot({ title: 'curvature', unit: '1/m', t: arr(c.states.t), series: arr(c.states.kappa), limits: [L.max_curvature, -L.max_curvature], rejectIndex: reject }));
 }
 
 // ---------- tabs ----------
 function selectTab(name) {
-  for (const b of document.querySelectorAll('.tabs button')) b.setAttribute('aria-selected', String(b.dataset.tab === name));
-  for (const s of document.querySelectorAll('.tab')) s.hidden = s.id !== `tab-${name}`;
+  state.tab = TABS.includes(name) ? name : 'constraints';
+  for (const b of document.querySelectorAll('.tabs button')) b.setAttribute('aria-selected', String(b.dataset.tab === state.tab));
+  for (const s of document.querySelectorAll('.tab')) s.hidden = s.id !== `tab-${state.tab}`;
   // The comparison view can only size itself once its tab is shown.
-  if (name === 'compare' && pinned && prediction) updateCompare(prediction).catch(showError);
+  if (state.tab === 'compare' && pinned && prediction) updateCompare(prediction).catch(showError);
+  writeHash();
 }
 for (const b of document.querySelectorAll('.tabs button')) b.addEventListener('click', () => selectTab(b.dataset.tab));
 
@@ -515,15 +834,23 @@ function onParamChange(name, value) {
   if (value === undefined) delete state.params[name]; else state.params[name] = value;
   writeHash();
   clearTimeout(paramTimer);
-  paramTimer = setTimeout(() => {
-    if (sceneDoc) { fillTargets(); runPredict(); }
+  if (!sceneDoc) return;
+  stopPlaying();
+  // The sample tunables move the t0 range (one more request): those wait for the slider to rest.
+  if (!name.startsWith(SAMPLE_GROUP)) { runPredict(); return; }
+  paramTimer = setTimeout(async () => {
+    try {
+      await refreshSampling();
+      state.t0 = clampT0(state.t0);
+      fillTargets();
+      if (!showSampleHint()) runPredict();
+    } catch (e) { showError(e); }
   }, 150);
 }
 $('reset-params').addEventListener('click', () => {
   state.params = {};
   paramsPanel.setValues({});
-  writeHash();
-  runPredict();
+  onParamChange(SAMPLE_GROUP, undefined);
 });
 
 // ---------- failures ----------
@@ -531,7 +858,8 @@ $('failure-form').addEventListener('submit', async (e) => {
   e.preventDefault();
   const request = { metric: $('failure-metric').value, threshold: Number($('failure-threshold').value), params: { ...state.params } };
   try {
-    const started = await postJson('/api/failures', request);
+    const started = await (await fetch('/api/failures', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(request) })).json();
+    if (started.error) throw new ApiError(400, started.error, started.field);
     for (;;) {
       const job = await getJson(`/api/jobs/${started.job}`);
       const pr = job.progress;
@@ -543,11 +871,13 @@ $('failure-form').addEventListener('submit', async (e) => {
 });
 
 function showFailures(job) {
+  lastFailures = job;
   const ol = $('failure-list');
   ol.replaceChildren();
   if (job.summary) {
     $('failure-progress').textContent = `${job.summary.above_threshold} of ${job.summary.samples} samples with ${job.metric} ≥ ${job.threshold} (mean ${+job.summary.mean.toFixed(3)})`;
   }
+  $('failure-export').hidden = !(job.worst && job.worst.length);
   for (const row of job.worst || []) {
     const li = document.createElement('li');
     const b = document.createElement('button');
@@ -558,12 +888,36 @@ function showFailures(job) {
       state.target = row.target;
       state.t0 = row.t0;
       state.view = null;
+      state.selection = null;
       await openScene(row.scene, true);
     });
     li.appendChild(b);
     ol.appendChild(li);
   }
 }
+
+// The failure list as a file: the rows shown, with the job's metric, threshold and tunables.
+function failureRows() {
+  return (lastFailures.worst || []).map((r) => ({ scene: r.scene, target: r.target, t0: r.t0, metric: lastFailures.metric, value: r.value }));
+}
+function download(name, type, text) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 0);
+}
+$('failure-csv').addEventListener('click', () => {
+  const rows = failureRows();
+  const quote = (v) => (/[",\n]/.test(String(v)) ? `"${String(v).replace(/"/g, '""')}"` : String(v));
+  const text = ['scene,target,t0,metric,value', ...rows.map((r) => [r.scene, r.target, r.t0, r.metric, r.value].map(quote).join(','))].join('\n') + '\n';
+  download(`failures_${lastFailures.metric}.csv`, 'text/csv', text);
+});
+$('failure-json').addEventListener('click', () => {
+  const doc = { metric: lastFailures.metric, threshold: lastFailures.threshold, params: lastFailures.params || {}, summary: lastFailures.summary, rows: failureRows() };
+  download(`failures_${lastFailures.metric}.json`, 'application/json', JSON.stringify(doc, null, 1) + '\n');
+});
 
 $('copy-link').addEventListener('click', async () => {
   try { await navigator.clipboard.writeText(location.href); } catch { showError(new Error(`copy this link: ${location.href}`)); }
@@ -572,9 +926,12 @@ $('copy-link').addEventListener('click', async () => {
 window.addEventListener('hashchange', async () => {
   const before = JSON.stringify({ s: state.scene, t: state.target, t0: state.t0, p: state.params });
   readHash();
+  const note = checkParams(state.params, 'tunables');
+  if (note) showNote(note);
   if (paramsPanel) paramsPanel.setValues(state.params);
   buildLayerToggles();
   view.setLayers(state.layers, state.hiddenReasons);
+  selectTab(state.tab);
   if (state.view) view.setView(state.view);
   if (JSON.stringify({ s: state.scene, t: state.target, t0: state.t0, p: state.params }) !== before && state.scene) {
     await openScene(state.scene, true);
@@ -586,22 +943,44 @@ async function start() {
   readHash();
   buildLayerToggles();
   view.setLayers(state.layers, state.hiddenReasons);
+  // Everything the first drawing needs is asked for at once; the scene list (whose first
+  // page may load scenes on the server) only holds up a landing view without a scene.
+  const listed = loadSceneList();
+  const health = getJson('/api/health').catch((e) => { showError(e); return null; });
   try {
     const catalog = await getJson('/api/params');
     specs = catalog.params;
+    const notes = [checkParams(state.params, 'tunables'), state.pin ? checkParams(state.pin, 'compare pin') : ''].filter(Boolean);
+    if (notes.length) showNote(notes.join(' '));
     paramsPanel = new ParamsPanel($('params'), specs, catalog.groups, onParamChange);
     paramsPanel.setValues(state.params);
-    const health = await getJson('/api/health');
-    const badge = $('model-status');
-    badge.textContent = health.model.loaded ? `model: ${health.model.path}` : 'no model: candidates only';
-    badge.classList.toggle('ok', health.model.loaded);
-    badge.title = health.model.message || '';
   } catch (e) { showError(e); }
-  await loadSceneList();
-  if (state.scene) {
-    await openScene(state.scene, true);
-    if (state.view) view.setView(state.view);
+  selectTab(state.tab);
+  const restoredView = state.view;
+  // A landing view: without a scene in the link, the first scene of the list is drawn.
+  if (state.scene) await openScene(state.scene, true);
+  else {
+    const list = await listed;
+    if (list && list.scenes.length) await openScene(list.scenes[0].id);
   }
+  if (restoredView) { state.view = restoredView; view.setView(restoredView); }
+  if (state.pin && prediction) {
+    try {
+      pin(state.pin, null);
+      await updateCompare(prediction);
+    } catch (e) { showError(e); }
+  }
+  const h = await health;
+  if (h && !prediction) {
+    const badge = $('model-status');
+    badge.textContent = h.model.loaded ? `model: ${h.model.path}` : 'no model: candidates only';
+    badge.classList.toggle('ok', h.model.loaded);
+    badge.title = h.model.message || '';
+  }
+  loadMethods().catch(showError);
+  await listed;
+  for (const b of document.querySelectorAll('#scene-list button')) b.classList.toggle('active', b.dataset.scene === state.scene);
+  writeHash();
   document.body.dataset.ready = 'true';
 }
 start();

@@ -56,3 +56,28 @@ export async function startServer(primeExe, args, { cwd, env = process.env, urlP
 // ones Chromium keeps trying hosts this machine cannot reach.
 export const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+// The number of predictions the page has drawn so far (app.js counts them in body's
+// data-drawn), and a wait for one more than `after` with the page idle again.
+export async function drawnCount(page) {
+  return Number(await page.evaluate(() => document.body.dataset.drawn || 0));
+}
+export async function waitForDraw(page, after, timeout = 30000) {
+  await page.waitForFunction((n) => Number(document.body.dataset.drawn || 0) > n && document.body.dataset.busy !== 'true',
+    after, { timeout });
+}
+
+// The colour [r, g, b] of the canvas at CSS pixel (x, y) of its own box.
+export async function canvasPixel(page, selector, x, y) {
+  return page.evaluate(([sel, px, py]) => {
+    const canvas = document.querySelector(sel);
+    const k = canvas.width / canvas.getBoundingClientRect().width;
+    return Array.from(canvas.getContext('2d').getImageData(Math.round(px * k), Math.round(py * k), 1, 1).data.slice(0, 3));
+  }, [selector, x, y]);
+}
+
+// POST /api/predict from the test itself (the numbers the page must agree with).
+export async function predictFromTest(url, body) {
+  const reply = await fetch(`${url}api/predict`, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+  return { status: reply.status, body: await reply.json() };
+}
