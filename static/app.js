@@ -10,7 +10,8 @@ import { LAYERS, SceneView } from './scene_view.js';
 const $ = (id) => document.getElementById(id);
 const PAGE_SIZE = 20;
 const DEFAULT_LAYERS = LAYERS.filter((l) => !l.optional).map((l) => l.name);
-const TABS = ['constraints', 'inspector', 'metrics', 'failures', 'compare'];
+// The tabs index.html declares (a tab added there is known to the URL with no edit here).
+const TABS = [...document.querySelectorAll('.tabs button[data-tab]')].map((b) => b.dataset.tab);
 const PLAY_STEPS_PER_S = 10;  // the benchmark grid's rate
 const PREFETCH = 6;           // steps fetched ahead while playing
 

@@ -3,7 +3,9 @@
 // the cursor, drag to pan, click picking of agents and candidates and hover hit-testing.
 // Each layer is one Path2D built when the data changes (a few stroke calls per frame, not
 // one DOM node per candidate), redrawn as vectors at the device's pixel ratio on every view
-// change, so the map stays crisp at any zoom. Order, colours, widths and markers come from
+// change, so the map stays crisp at any zoom. While the view moves (a drag, the wheel), each
+// frame is the last full drawing moved and scaled (one image copy, so 8,000 candidates pan
+// as smoothly as 300); REST_MS after the view stops it is drawn in full again. Order, colours, widths and markers come from
 // the figures' one style table (figure_style.json), which `prime render` compiles in: the
 // page and the PNG/SVG agree; the ground truth is drawn last, with its end marker.
 export const FIGURE_STYLE = await (await fetch(new URL('./figure_style.json', import.meta.url))).json();
@@ -50,6 +52,7 @@ function pairsPath(path, pairs, close = false) {
 // polylines rasterises in time that grows much faster than its size (0.5 fps at 8,000
 // candidates in one path, measured), many small ones in time proportional to it.
 const CHUNK = 48;
+const REST_MS = 150;
 class Chunked {
   constructor() { this.paths = []; this.count = 0; }
   current() {
@@ -88,6 +91,11 @@ export class SceneView {
     this.delta = null;  // {gained: [candidate], lost: [candidate]} against a pinned set
     this.layers = {};
     this.frames = 0;  // frames drawn, for the benchmark's fps
+    this.fullDrawMs = 0;  // the last full (vector) drawing, for the benchmark
+    this.version = 0;  // bumped by every change of what is drawn (not of the view)
+    this.cache = document.createElement('canvas');  // the last full drawing
+    this.cached = null;  // {view, version, width, height} of this.cache
+    this.viewMovedAt = -Infinity;
     this.installInteraction();
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
@@ -201,7 +209,7 @@ export class SceneView {
 
   setView(view) {
     this.view = view;
-    this.requestDraw();
+    this.requestDraw(true);
   }
 
   track(id) {
@@ -276,7 +284,9 @@ export class SceneView {
   }
 
   // ---------- drawing (every frame) ----------
-  requestDraw() {
+  // viewOnly: only the view moved (drawn from the cache while it keeps moving).
+  requestDraw(viewOnly = false) {
+    if (viewOnly) this.viewMovedAt = performance.now(); else this.version += 1;
     if (this.drawPending) return;
     this.drawPending = true;
     requestAnimationFrame(() => { this.drawPending = false; this.draw(); });
@@ -290,6 +300,44 @@ export class SceneView {
   }
 
   draw() {
+    const moving = performance.now() - this.viewMovedAt < REST_MS;
+    const c = this.cached;
+    if (moving && c && c.version === this.version && c.width === this.canvas.width && c.height === this.canvas.height && this.view) {
+      this.drawMoved();
+      clearTimeout(this.restTimer);
+      this.restTimer = setTimeout(() => { this.viewMovedAt = -Infinity; this.requestDraw(); }, REST_MS);
+      return;
+    }
+    const start = performance.now();
+    this.drawFull();
+    this.fullDrawMs = performance.now() - start;
+    if (this.view && this.scene) {
+      this.cache.width = this.canvas.width;
+      this.cache.height = this.canvas.height;
+      this.cache.getContext('2d').drawImage(this.canvas, 0, 0);
+      this.cached = { view: { ...this.view }, version: this.version, width: this.canvas.width, height: this.canvas.height };
+    }
+  }
+
+  // The cached full drawing, moved and scaled from its view to the current one.
+  drawMoved() {
+    const ctx = this.ctx;
+    const r = this.canvas.getBoundingClientRect();
+    const dpr = this.canvas.width / Math.max(1, r.width);
+    const v0 = this.cached.view, v = this.view;
+    const k1 = r.width / v.w, a = v0.w / v.w;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.globalAlpha = 1;
+    ctx.fillStyle = '#fafafa';
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    ctx.setTransform(a, 0, 0, a, dpr * (r.width / 2 + (v0.cx - v.cx) * k1) - dpr * (r.width / 2) * a,
+      dpr * (r.height / 2 - (v0.cy - v.cy) * k1) - dpr * (r.height / 2) * a);
+    ctx.drawImage(this.cache, 0, 0);
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    this.frames += 1;
+  }
+
+  drawFull() {
     const ctx = this.ctx;
     const dpr = this.canvas.width / Math.max(1, this.canvas.getBoundingClientRect().width || 1);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
@@ -505,7 +553,7 @@ export class SceneView {
       if (!drag.moved) return;
       const mpp = this.metresPerPixel();
       this.view = { cx: drag.view.cx - dx * mpp, cy: drag.view.cy + dy * mpp, w: drag.view.w };
-      this.requestDraw();
+      this.requestDraw(true);
     });
     c.addEventListener('pointerup', (e) => {
       if (!drag) return;
@@ -527,7 +575,7 @@ export class SceneView {
       const w = Math.min(5000, Math.max(5, this.view.w * factor));
       const k = w / this.view.w;
       this.view = { cx: anchor.x + (this.view.cx - anchor.x) * k, cy: anchor.y + (this.view.cy - anchor.y) * k, w };
-      this.requestDraw();
+      this.requestDraw(true);
       this.handlers.onViewChange(this.view);
     }, { passive: false });
   }
