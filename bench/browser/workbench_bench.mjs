@@ -79,7 +79,7 @@ async function fullDrawMs(page) {
 
 // Slider change -> the new prediction drawn (data-drawn bumped, then the frame that draws it).
 async function sliderRedraw(page, name, values) {
-  const times = [];
+  const times = [], server = [], evaluator = [];
   for (const value of values) {
     const ms = await page.evaluate(([param, v]) => new Promise((resolve, reject) => {
       const input = document.querySelector(`input[data-param="${param}"]`);
@@ -97,8 +97,11 @@ async function sliderRedraw(page, name, values) {
       input.dispatchEvent(new Event('input'));
     }), [name, value]);
     times.push(ms);
+    const p = await page.evaluate(() => { const q = window.workbench.view.prediction; return [q.server_ms, q.timing_ms.evaluator]; });
+    server.push(p[0]);
+    evaluator.push(p[1]);
   }
-  return times;
+  return { times, server, evaluator };
 }
 
 async function measure(label, serverArgs, sceneChoice) {
@@ -146,8 +149,9 @@ async function measure(label, serverArgs, sceneChoice) {
 
     // Slider -> redraw: constraints.max_curvature through distinct values (no cache hits).
     const values = Array.from({ length: CHANGES }, (_, i) => (0.33 - 0.012 * (i + 1)).toFixed(3));
-    const times = await sliderRedraw(page, 'constraints.max_curvature', values);
-    result.slider_redraw_ms = { n: times.length, p50: round(quantile(times, 0.5)), p95: round(quantile(times, 0.95)), max: round(Math.max(...times)) };
+    const { times, server, evaluator } = await sliderRedraw(page, 'constraints.max_curvature', values);
+    result.slider_redraw_ms = { n: times.length, p50: round(quantile(times, 0.5)), p95: round(quantile(times, 0.95)), max: round(Math.max(...times)),
+      server_p50: round(quantile(server, 0.5)), evaluator_p50: round(quantile(evaluator, 0.5)) };
     await page.click('#reset-params');
     await page.waitForTimeout(400);
     await page.waitForFunction(() => document.body.dataset.busy !== 'true', null, { timeout: 60000 });
@@ -207,7 +211,7 @@ const doc = { machine: { cpus: os.cpus().length, load_before: load, load_after: 
 console.log(JSON.stringify(doc, null, 1));
 for (const r of results) {
   console.error(`${r.label} (${r.scene}): first scene ${r.first_scene_ms} ms (click ${r.click_to_scene_ms ?? '-'} ms); ` +
-    `slider->redraw p50 ${r.slider_redraw_ms.p50} ms p95 ${r.slider_redraw_ms.p95} ms; default reply ${r.default_reply.wire_bytes} B on the wire ` +
+    `slider->redraw p50 ${r.slider_redraw_ms.p50} ms p95 ${r.slider_redraw_ms.p95} ms (server p50 ${r.slider_redraw_ms.server_p50} ms, evaluator ${r.slider_redraw_ms.evaluator_p50} ms); default reply ${r.default_reply.wire_bytes} B on the wire ` +
     `(${r.default_reply.decoded_bytes} B decoded, ${r.default_reply.candidates} candidates); pan ${r.pan_fps_default} fps (full draw ${r.full_draw_ms_default} ms); ` +
     `${r.heavy.candidates} candidates: ${r.heavy.wire_bytes} B, pan ${r.heavy.pan_fps} fps (full draw ${r.heavy.full_draw_ms} ms); playback ${r.playback_steps_per_s} steps/s`);
 }
