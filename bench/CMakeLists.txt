@@ -5,15 +5,15 @@ target_link_libraries(map_index_bench PRIVATE prime_io benchmark::benchmark)
 target_compile_definitions(map_index_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(generator_bench generator_bench.cpp legacy_generator.cpp)
-target_link_libraries(generator_bench PRIVATE prime_io benchmark::benchmark)
+target_link_libraries(generator_bench PRIVATE prime_io prime_param_catalog benchmark::benchmark)
 target_compile_definitions(generator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(evaluator_bench evaluator_bench.cpp)
-target_link_libraries(evaluator_bench PRIVATE prime_evaluator prime_io torch benchmark::benchmark)
+target_link_libraries(evaluator_bench PRIVATE prime_evaluator prime_io prime_param_catalog torch benchmark::benchmark)
 target_compile_definitions(evaluator_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(render_bench render_bench.cpp)
-target_link_libraries(render_bench PRIVATE prime_figures benchmark::benchmark)
+target_link_libraries(render_bench PRIVATE prime_figures prime_param_catalog benchmark::benchmark)
 
 add_executable(web_bench web_bench.cpp)
 target_link_libraries(web_bench PRIVATE prime_web PkgConfig::HTTPLIB PkgConfig::BROTLIENC nlohmann_json::nlohmann_json

@@ -7,7 +7,7 @@
 #include "evaluator/training_example.h"
 #include "generator/candidates.h"
 #include "io/dataset.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>

@@ -6,7 +6,7 @@
 #include "generator/candidates.h"
 #include "io/dataset.h"
 #include "legacy_generator.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <benchmark/benchmark.h>
 

@@ -6,7 +6,7 @@
 // The cold cost (context creation plus the first frame's shader JIT) is printed first, for
 // the process's very first renderer, then measured again for fresh renderers.
 #include "generator/candidates.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
 #include "renderer/svg.h"

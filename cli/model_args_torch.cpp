@@ -1,7 +1,7 @@
 // Only this file of the command line touches torch directly (thread count).
 #include "model_args.h"
 
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "scene/samples.h"
 
 #include <torch/torch.h>

@@ -2,7 +2,7 @@
 // The options every engine-running command shares: --setting and --param name=value, both
 // checked against the declared tunables.
 #include "args.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 namespace prime::cli {
 

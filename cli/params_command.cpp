@@ -1,6 +1,6 @@
 // prime params: every declared tunable with its default, range, step, unit and doc.
 #include "commands.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <nlohmann/json.hpp>
 

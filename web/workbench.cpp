@@ -7,7 +7,7 @@
 #include "io/candidate_json.h"
 #include "io/dataset.h"
 #include "metrics/forecast_metrics.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
 #include "renderer/svg.h"

@@ -4,7 +4,7 @@
 #include "evaluator/training_example.h"
 #include "generator/candidates.h"
 #include "io/dataset.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <map>
 #include <string>

@@ -4,7 +4,7 @@
 #include "evaluator/evaluator.h"
 #include "evaluator/model_setting.h"
 #include "evaluator_fixture.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "support/test_support.h"
 
 #include <functional>

@@ -6,7 +6,7 @@
 #include "io/dataset.h"
 #include "io/read_error.h"
 #include "metrics/forecast_metrics.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>

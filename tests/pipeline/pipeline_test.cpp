@@ -7,7 +7,7 @@
 #include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
 #include "pipeline/scoring.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>

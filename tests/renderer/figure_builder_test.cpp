@@ -1,7 +1,7 @@
 #include "engine/generator/test_scenes.h"
 #include "io/dataset.h"
 #include "support/xml_tree.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_decode.h"
 #include "renderer/svg.h"

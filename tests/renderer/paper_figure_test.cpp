@@ -3,7 +3,7 @@
 // the truth on top) and failure grids whose legend leaves the subject visible.
 #include "cli/cli_runner.h"
 #include "io/dataset.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "renderer/png_decode.h"
 #include "scene/samples.h"
 #include "support/test_support.h"

@@ -4,7 +4,7 @@
 #include "generator/coverage.h"
 #include "io/candidate_json.h"
 #include "io/dataset.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "scene/samples.h"
 
 // After the engine headers: httplib.h's <resolv.h> breaks Eigen.

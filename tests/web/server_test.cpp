@@ -1,7 +1,7 @@
 // The JSON API of `prime serve` against an in-process server on the committed samples:
 // every route, bad input answered with a JSON 4xx while the server keeps serving, and the
 // bounded queue refusing work with 503 when full.
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "tests/web/web_client.h"
 
 #include <gtest/gtest.h>

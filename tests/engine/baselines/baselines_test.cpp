@@ -1,6 +1,6 @@
 #include "baselines/baselines.h"
 #include "engine/generator/test_scenes.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <gtest/gtest.h>
 

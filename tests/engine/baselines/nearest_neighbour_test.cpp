@@ -2,7 +2,7 @@
 // road, shapes and probabilities, the documented fallback, horizons kept apart, gaps.
 #include "baselines/nearest_neighbour.h"
 #include "engine/generator/test_scenes.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "synth/road_network.h"
 #include "synth/traffic.h"
 

@@ -4,7 +4,7 @@
 #include "baselines/regressor.h"
 #include "engine/generator/test_scenes.h"
 #include "evaluator/features.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "synth/scene_generator.h"
 
 #include <gtest/gtest.h>

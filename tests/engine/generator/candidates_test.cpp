@@ -1,7 +1,7 @@
 #include "generator/candidates.h"
 #include "generator/coverage.h"
 #include "engine/generator/test_scenes.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <gtest/gtest.h>
 

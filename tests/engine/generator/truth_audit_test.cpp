@@ -4,7 +4,7 @@
 #include "generator/truth_audit.h"
 #include "engine/generator/test_scenes.h"
 #include "metrics/forecast_metrics.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "params/param_spec.h"
 
 #include <gtest/gtest.h>

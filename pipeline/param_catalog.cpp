@@ -1,4 +1,4 @@
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 
 #include "baselines/nearest_neighbour.h"
 #include "baselines/regressor.h"
