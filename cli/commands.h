@@ -1,6 +1,6 @@
 #pragma once
 // Each file in cli/ contributes its subcommands here; main.cpp lists them for --help.
-#include "args.h"
+#include "options.h"
 
 #include <vector>
 

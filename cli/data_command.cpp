@@ -116,11 +116,12 @@ int data_show(const ParsedArgs& args) {
 std::vector<CommandSpec> data_commands() {
   return {
       {"data ls", "list the scenes a dataset folder holds (format, lanes, tracks, duration, samples)",
-       with_params({{"data", "DIR", "dataset folder (AV2 forecasting/sensor, CommonRoad), searched recursively"},
-                    {"json", "", "print one JSON list of {id, format, lanes, tracks, duration_s, samples}"}}),
+       with_params({text("data", "DIR", "dataset folder (AV2 forecasting/sensor, CommonRoad), searched recursively").needed(),
+                    flag("json", "print one JSON list of {id, format, lanes, tracks, duration_s, samples}")}),
        data_ls},
       {"data show", "print one scene's summary as JSON (map, tracks, samples, reader warnings)",
-       with_params({{"data", "DIR", "dataset folder"}, {"scene", "ID", "scene id as `prime data ls` prints it"}}),
+       with_params({text("data", "DIR", "dataset folder").needed(), text("scene", "ID", "scene id as `prime data ls` prints it").needed(),
+                    flag("json", "print one JSON document (what data show always prints; accepted like every report command's)")}),
        data_show},
   };
 }

@@ -2,7 +2,7 @@
 // What `prime eval` and the experiment commands share on the command line: the baselines'
 // models loaded once from the options, and the report printed as Table 1. The work itself
 // (walking samples, forecasting, scoring) is the pipeline's.
-#include "args.h"
+#include "options.h"
 #include "baselines/nearest_neighbour.h"
 #include "baselines/regressor.h"
 #include "io/dataset.h"

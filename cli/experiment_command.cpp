@@ -29,27 +29,6 @@ using nlohmann::json;
 using namespace pipeline;
 namespace fs = std::filesystem;
 
-std::vector<double> parse_rates(const std::string& text) {
-  std::vector<double> rates;
-  std::size_t p = 0;
-  while (p <= text.size()) {
-    const std::size_t q = std::min(text.find(',', p), text.size());
-    const std::string item = text.substr(p, q - p);
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size() || !(v >= 0.0 && v <= 1.0))
-      throw UsageError("--drop-rates expects comma-separated rates in [0, 1], got '" + item + "'");
-    rates.push_back(v);
-    p = q + 1;
-  }
-  return rates;
-}
-
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   if (!out || !(out << text)) throw std::runtime_error("cannot write " + path.string());
@@ -79,17 +58,9 @@ int tracking(const ParsedArgs& args) {
   const ParamSet params = params_from_args(args);
   const std::string root = args.require("data");
   const std::vector<std::string> methods = method_list(args.get("baselines").value_or("cv,ranker,regressor"));
-  const std::vector<double> rates = parse_rates(args.get("drop-rates").value_or("0,0.1,0.2,0.3,0.4,0.5,0.6"));
-  std::uint64_t seed = 1;
-  if (const auto text = args.get("seed")) {
-    std::size_t used = 0;
-    try {
-      seed = std::stoull(*text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != text->size()) throw UsageError("--seed expects a non-negative integer, got '" + *text + "'");
-  }
+  const std::vector<double> rates =
+      args.get_numbers("drop-rates").value_or(std::vector<double>{0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6});
+  const std::uint64_t seed = args.get_count("seed", 1);
   const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
   const io::DatasetIndex index = index_or_fail(root);
@@ -284,11 +255,11 @@ int ablation(const ParsedArgs& args) {
 
 std::vector<OptionSpec> common_options(std::vector<OptionSpec> own) {
   for (OptionSpec o : std::vector<OptionSpec>{
-           {"data", "DIR", "dataset folder"},
-           {"out", "DIR", "folder for the JSON report and the SVG plot"},
-           {"held-out", "", "only the scenes the (first) model's training held out for validation"},
-           {"threads", "N", "torch threads (default 1)"},
-           {"json", "", "print the JSON report instead of the table"}})
+           text("data", "DIR", "dataset folder").needed(),
+           text("out", "DIR", "folder for the JSON report and the SVG plot").needed(),
+           flag("held-out", "only the scenes the (first) model's training held out for validation"),
+           threads_option("torch threads (default 1)"),
+           flag("json", "print the JSON report instead of the table")})
     own.push_back(std::move(o));
   return with_params(with_selection(std::move(own)));
 }
@@ -298,15 +269,15 @@ std::vector<OptionSpec> common_options(std::vector<OptionSpec> own) {
 std::vector<CommandSpec> experiment_commands() {
   return {{"experiment tracking",
            "imperfect tracking: MR6 and minFDE6 of every method at history drop rates 0..0.6, relative increase, plot",
-           common_options({{"model", "PATH", "PRIME model file (default samples/model/prime.pt)"},
-                           {"regressor", "PATH", "regressor model file (default samples/model/regressor.pt)"},
-                           {"baselines", "LIST", "comma-separated: cv, ranker, regressor, nn (default cv,ranker,regressor)"},
-                           {"drop-rates", "LIST", "rates to test (default 0,0.1,0.2,0.3,0.4,0.5,0.6)"},
-                           {"seed", "N", "seed of the drops (default 1)"}}),
+           common_options({text("model", "PATH", "PRIME model file (default samples/model/prime.pt)"),
+                           text("regressor", "PATH", "regressor model file (default samples/model/regressor.pt)"),
+                           text("baselines", "LIST", "comma-separated: cv, ranker, regressor, nn (default cv,ranker,regressor)"),
+                           numbers("drop-rates", "LIST", "rates to test (default 0,0.1,0.2,0.3,0.4,0.5,0.6)", 0, 1),
+                           count("seed", "N", "seed of the drops (default 1)")}),
            tracking},
           {"experiment ablation",
            "ablations (Base, +F2F, +SD, full): p-minADE6, p-minFDE6, MR6 and parameter counts of given models, plot",
-           common_options({{"models", "PATH[,PATH...]", "model files, e.g. trained with model.use_f2f / model.use_frenet off"}}),
+           common_options({text("models", "PATH[,PATH...]", "model files, e.g. trained with model.use_f2f / model.use_frenet off").needed()}),
            ablation}};
 }
 

@@ -44,7 +44,7 @@ int generate_one(const ParsedArgs& args, const ParamSet& params) {
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   const Scene scene = pipeline::load_sample_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
-      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get_count("t0"));
   const GeneratorSettings settings = GeneratorSettings::from(params);
   const CandidateSet set = generate_candidates(scene, sample, settings);
   const auto best = oracle(set, scene, sample);
@@ -319,15 +319,15 @@ int generate(const ParsedArgs& args) {
 std::vector<CommandSpec> generate_commands() {
   return {{"generate",
            "run the model-based generator: candidate set of one sample as JSON, or coverage --stats over a dataset",
-           with_params(with_selection({{"data", "DIR", "dataset folder"},
-                        {"scene", "ID", "scene id (required without --stats; with --stats, only this scene)"},
-                        {"target", "ID", "target track (default: the scene's first sample)"},
-                        {"t0", "STEP", "current step index (default: the sample's)"},
-                        {"states", "none|feasible|all", "which candidates carry per-step states (default feasible)"},
-                        {"stats", "", "report coverage over every sample of the dataset"},
-                        {"out", "DIR", "with --stats: write this shard's records to DIR/generate-stats-shard-I-of-N.jsonl"},
-                        {"merge", "DIR", "with --stats: combine the shard files in DIR into one report (no --data)"},
-                        {"json", "", "with --stats: print one JSON object"}})),
+           with_params(with_selection({text("data", "DIR", "dataset folder"),
+                        text("scene", "ID", "scene id (required without --stats; with --stats, only this scene)"),
+                        text("target", "ID", "target track (default: the scene's first sample)"),
+                        count("t0", "STEP", "current step index (default: the sample's)"),
+                        choice("states", {"none", "feasible", "all"}, "which candidates carry per-step states (default feasible)"),
+                        flag("stats", "report coverage over every sample of the dataset"),
+                        text("out", "DIR", "with --stats: write this shard's records to DIR/generate-stats-shard-I-of-N.jsonl"),
+                        text("merge", "DIR", "with --stats: combine the shard files in DIR into one report (no --data)"),
+                        flag("json", "with --stats: print one JSON object")})),
            generate}};
 }
 

@@ -2,7 +2,7 @@
 // What the commands that run the learned models share: process start-up for libtorch,
 // the default model file of the requested setting, and loading a model against the
 // requested architecture and benchmark setting (the one hook every command calls).
-#include "args.h"
+#include "options.h"
 #include "baselines/regressor.h"
 #include "evaluator/evaluator.h"
 #include "params/param_spec.h"
@@ -16,6 +16,8 @@ namespace prime::cli {
 // (glibc would unmap and fault them in again on every op) and sets torch's thread count
 // from --threads (default 1).
 void start_torch_program(const ParsedArgs& args);
+// --threads N (1..256) with the command's own doc.
+inline OptionSpec threads_option(std::string doc) { return count("threads", "N", std::move(doc), 1, 256); }
 
 enum class ModelKind { Prime, Regressor };
 

@@ -18,16 +18,7 @@ void start_torch_program(const ParsedArgs& args) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // One thread unless asked: OpenMP's spinning barriers make two threads 15-30 times
   // slower than one when another process holds a core (measured on the 2-core machine).
-  int threads = 1;
-  if (const auto t = args.get("threads")) {
-    try {
-      threads = std::stoi(*t);
-    } catch (const std::exception&) {
-      throw UsageError("--threads expects a count, got '" + *t + "'");
-    }
-    if (threads < 1) throw UsageError("--threads expects at least 1");
-  }
-  torch::set_num_threads(threads);
+  torch::set_num_threads(static_cast<int>(args.get_count("threads", 1)));
 }
 
 namespace {

@@ -30,7 +30,7 @@ int list_params(const ParsedArgs& args) {
 
 std::vector<CommandSpec> params_commands() {
   return {{"params", "list every declared tunable (name, default, range, step, unit, doc)",
-           {{"json", "", "print one JSON list"}}, list_params}};
+           {flag("json", "print one JSON list")}, list_params}};
 }
 
 }  // namespace prime::cli

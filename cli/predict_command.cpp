@@ -47,23 +47,14 @@ json prediction_json(const Prediction& p, const Evaluator& model, const std::str
 
 int predict(const ParsedArgs& args) {
   start_torch_program(args);
-  ParamSet params = params_from_args(args);
-  if (const auto k = args.get("k")) {
-    try {
-      params.set("predict.k", std::stod(*k));
-    } catch (const ParamError& e) {  // derives from invalid_argument: catch it first
-      throw UsageError(e.what());
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--k expects a count, got '" + *k + "'");
-    }
-  }
+  const ParamSet params = params_from_args(args);  // --k included (a predict.k shortcut)
   const std::string model_path = resolve_model_path(args.get("model"), params);
   const Evaluator model = load_model_for(model_path, params);
 
   const io::DatasetIndex index = index_or_fail(args.require("data"));
   const Scene scene = pipeline::load_sample_scene(find_scene(index, args.require("scene")));
   const PredictionSample sample =
-      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+      sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get_count("t0"));
   const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
   if (set.feasible.empty())
     throw std::runtime_error("no feasible candidate for target " + sample.target_id + ": " +
@@ -80,14 +71,14 @@ int predict(const ParsedArgs& args) {
 std::vector<CommandSpec> predict_commands() {
   return {{"predict",
            "predict K trajectories with probabilities for one sample (generator + learned evaluator) as JSON",
-           with_params({{"data", "DIR", "dataset folder"},
-                        {"scene", "ID", "scene id"},
-                        {"target", "ID", "target track (default: the scene's first sample)"},
-                        {"t0", "STEP", "current step index (default: the sample's)"},
-                        {"model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"},
-                        {"k", "N", "trajectories returned (predict.k, default 6)"},
-                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
-                        {"json", "", "print one JSON document (what predict always prints; accepted like every report command's)"}}),
+           with_params({text("data", "DIR", "dataset folder").needed(),
+                        text("scene", "ID", "scene id").needed(),
+                        text("target", "ID", "target track (default: the scene's first sample)"),
+                        count("t0", "STEP", "current step index (default: the sample's)"),
+                        text("model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"),
+                        tunable("k", "predict.k"),
+                        threads_option("torch threads (default 1: more only pays on otherwise idle cores)"),
+                        flag("json", "print one JSON document (what predict always prints; accepted like every report command's)")}),
            predict}};
 }
 

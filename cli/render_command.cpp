@@ -16,7 +16,6 @@
 #include "scene_args.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -51,32 +50,6 @@ std::vector<std::string> split(const std::string& text, char separator) {
   return out;
 }
 
-double parse_double(const std::string& text, const std::string& option) {
-  double v = 0.0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v))
-    throw UsageError(option + " expects a number, got '" + text + "'");
-  return v;
-}
-
-int parse_int(const std::string& text, const std::string& option) {
-  int v = 0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || ptr != text.data() + text.size())
-    throw UsageError(option + " expects a whole number, got '" + text + "'");
-  return v;
-}
-
-// "WxH" with both sides in [1, limit].
-std::pair<int, int> parse_extent(const std::string& text, const std::string& option, int limit) {
-  const auto x = text.find('x');
-  if (x == std::string::npos) throw UsageError(option + " expects WxH, e.g. 1024x768, got '" + text + "'");
-  const int w = parse_int(text.substr(0, x), option), h = parse_int(text.substr(x + 1), option);
-  if (w < 1 || h < 1 || w > limit || h > limit)
-    throw UsageError(option + " " + text + ": each side must lie in 1.." + std::to_string(limit));
-  return {w, h};
-}
-
 figures::FigureOptions figure_options(const ParsedArgs& args, std::pair<int, int> size) {
   figures::FigureOptions options;
   options.width_px = size.first;
@@ -90,16 +63,15 @@ figures::FigureOptions figure_options(const ParsedArgs& args, std::pair<int, int
     }
   }
   if (const auto view = args.get("view"); view && *view != "auto") {
-    const auto parts = split(*view, ',');
-    if (parts.size() != 3) throw UsageError("--view expects auto or cx,cy,w (metres), got '" + *view + "'");
+    const std::vector<double> parts = *args.get_numbers("view");  // three, checked by its declaration
     figures::ExplicitView v;
-    v.centre = Vec2(parse_double(parts[0], "--view"), parse_double(parts[1], "--view"));
-    v.width_m = parse_double(parts[2], "--view");
+    v.centre = Vec2(parts[0], parts[1]);
+    v.width_m = parts[2];
     if (!(v.width_m > 0.0)) throw UsageError("--view: the width must be positive");
     options.view = v;
   }
-  if (const auto mpp = args.get("mpp")) {
-    options.metres_per_pixel = parse_double(*mpp, "--mpp");
+  if (const auto mpp = args.get_number("mpp")) {
+    options.metres_per_pixel = *mpp;
     if (!(*options.metres_per_pixel > 0.0)) throw UsageError("--mpp must be positive");
   }
   options.legend = !args.has("no-legend");
@@ -172,7 +144,7 @@ Tile build_tile(const io::DatasetIndex& index, const std::string& scene_id, cons
                 const ParamSet& params, const figures::FigureOptions& base, bool single, const Evaluator* model) {
   const Scene scene = pipeline::load_sample_scene(find_scene(index, scene_id));
   const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), single ? args.get("target") : std::nullopt,
-                                                single ? args.get("t0") : std::nullopt);
+                                                single ? args.get_count("t0") : std::nullopt);
   const std::string title =
       single ? scene.id + "  target " + sample.target_id + "  t0 " + std::to_string(sample.t0) : scene.id;
   return tile_for(scene, sample, params, base, title, model);
@@ -331,8 +303,7 @@ int render(const ParsedArgs& args) {
   const ParamSet params = params_from_args(args);
   const std::string out_path = args.require("out");
   const OutputFormat format = output_format(out_path);
-  const int level = args.get("png-level") ? parse_int(*args.get("png-level"), "--png-level") : render::kDefaultPngLevel;
-  if (level < 0 || level > 9) throw UsageError("--png-level must lie in 0..9");
+  const int level = static_cast<int>(args.get_count("png-level", render::kDefaultPngLevel));
 
   const bool grid = args.has("grid");
   std::vector<std::string> scene_ids;
@@ -340,7 +311,7 @@ int render(const ParsedArgs& args) {
   if (grid) {
     if (args.has("scene") || args.has("target") || args.has("t0"))
       throw UsageError("--grid draws each scene's default sample: give --scenes a,b,c instead of --scene/--target/--t0");
-    std::tie(columns, rows) = parse_extent(args.require("grid"), "--grid", 16);
+    std::tie(columns, rows) = *args.get_extent("grid");
     if (!args.has("failures") && !args.has("scenes") && !args.has("split"))
       throw UsageError("--grid needs either --scenes a,b,c or --failures");
     if (!args.has("failures")) scene_ids = filter_from_args(args).scenes;
@@ -353,8 +324,7 @@ int render(const ParsedArgs& args) {
       if (args.has(o)) throw UsageError(std::string("--") + o + " goes with --grid; for one figure give --scene");
     scene_ids = {args.require("scene")};
   }
-  const auto size = parse_extent(args.get("size").value_or(grid ? "512x512" : "1024x1024"), "--size",
-                                 render::kMaxFigureSidePx);
+  const auto size = args.get_extent("size").value_or(grid ? std::pair(512, 512) : std::pair(1024, 1024));
   if (static_cast<long>(size.first) * columns > render::kMaxFigureSidePx ||
       static_cast<long>(size.second) * rows > render::kMaxFigureSidePx)
     throw UsageError("--grid " + std::to_string(columns) + "x" + std::to_string(rows) + " of --size " +
@@ -390,7 +360,7 @@ int render(const ParsedArgs& args) {
   }
   if (args.has("compare")) {
     const Scene scene = pipeline::load_sample_scene(find_scene(index, scene_ids.front()));
-    const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get("t0"));
+    const PredictionSample sample = sample_from_args(scene, SampleSettings::from(params), args.get("target"), args.get_count("t0"));
     if (*args.get("compare") == "params") {
       if (!args.has("against")) throw UsageError("--compare params needs --against NAME=VALUE[,NAME=VALUE...]");
       tiles = parameter_comparison_tiles(scene, sample, params, args.require("against"), options, *model);
@@ -433,30 +403,31 @@ int render(const ParsedArgs& args) {
 std::vector<CommandSpec> render_commands() {
   return {{"render",
            "draw one sample (or a grid of scenes) as a paper-style figure: PNG or SVG",
-           with_params(with_selection({{"data", "DIR", "dataset folder"},
-                        {"scene", "ID", "scene to draw"},
-                        {"target", "ID", "target track (default: the scene's first sample)"},
-                        {"t0", "STEP", "current step index (default: the sample's)"},
-                        {"layers", "LIST",
-                         "comma-separated, from: drivable,map,agents,paths,rejected,candidates,scores,history,"
-                         "selected,gt (default: all but scores; selected when a model is loaded, which the "
-                         "default model is)"},
-                        {"out", "FILE", "output file; .png or .svg chooses the format"},
-                        {"size", "WxH", "image size in pixels (default 1024x1024; per tile with --grid: 512x512)"},
-                        {"view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres"},
-                        {"mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare"},
-                        {"grid", "CxR", "several scenes as one image, C columns by R rows, captioned"},
-                        {"compare", "modes|ranker|params",
-                         "one sample twice, side by side: candidate set vs selected modes, PRIME vs the ranker, or "
-                         "two parameter sets (--against), each caption stating where they differ"},
-                        {"against", "NAME=VALUE,...", "with --compare params: the second set, the first changed by these"},
-                        {"failures", "", "with --grid: the worst selected samples (minFDE6 above the miss threshold), worst first; without it --scenes/--split name the tiles"},
-                        {"metric", "NAME", "with --failures: minFDE6 (default), minADE6, MR6, minFDE1, oracleFDE, fallback..."},
-                        {"png-level", "0-9", "PNG compression level (default 1: fast)"},
-                        {"no-legend", "", "leave out the legend"},
-                        {"no-probs", "", "leave out the selected modes' probabilities at their end points"},
-                        {"model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"},
-                        {"threads", "N", "torch threads for the evaluator (default 1)"}})),
+           with_params(with_selection({text("data", "DIR", "dataset folder"),
+                        text("scene", "ID", "scene to draw"),
+                        text("target", "ID", "target track (default: the scene's first sample)"),
+                        count("t0", "STEP", "current step index (default: the sample's)"),
+                        text("layers", "LIST",
+                             "comma-separated, from: drivable,map,agents,paths,rejected,candidates,scores,history,"
+                             "selected,gt (default: all but scores; selected when a model is loaded, which the "
+                             "default model is)"),
+                        text("out", "FILE", "output file; .png or .svg chooses the format").needed(),
+                        extent("size", "image size in pixels (default 1024x1024; per tile with --grid: 512x512)", render::kMaxFigureSidePx),
+                        numbers("view", "auto|cx,cy,w", "fit the target's region (default) or centre and width in metres", -kUnbounded,
+                                kUnbounded, 3, {"auto"}),
+                        number("mpp", "M", "with the fitted view: fixed metres per pixel, so figures compare", 0),
+                        extent("grid", "several scenes as one image, C columns by R rows, captioned", 16, "CxR"),
+                        choice("compare", {"modes", "ranker", "params"},
+                               "one sample twice, side by side: candidate set vs selected modes, PRIME vs the ranker, or "
+                               "two parameter sets (--against), each caption stating where they differ"),
+                        text("against", "NAME=VALUE,...", "with --compare params: the second set, the first changed by these"),
+                        flag("failures", "with --grid: the worst selected samples (minFDE6 above the miss threshold), worst first; without it --scenes/--split name the tiles"),
+                        text("metric", "NAME", "with --failures: minFDE6 (default), minADE6, MR6, minFDE1, oracleFDE, fallback..."),
+                        count("png-level", "0-9", "PNG compression level (default 1: fast)", 0, 9),
+                        flag("no-legend", "leave out the legend"),
+                        flag("no-probs", "leave out the selected modes' probabilities at their end points"),
+                        text("model", "FILE", "learned evaluator for the selected layer (default samples/model/prime.pt)"),
+                        threads_option("torch threads for the evaluator (default 1)")})),
            render}};
 }
 

@@ -2,7 +2,7 @@
 // The options that pick samples, declared once for every command that runs over a dataset
 // (--scenes, --limit, --shard, --split, --split-file), and the one-sample options
 // (--target, --t0) read into the pipeline's terms.
-#include "args.h"
+#include "options.h"
 #include "pipeline/sample_selection.h"
 
 #include <optional>
@@ -25,12 +25,10 @@ pipeline::SampleFilter filter_from_args(const ParsedArgs& args);
 void apply_held_out(const ParsedArgs& args, pipeline::SampleFilter& filter, const std::string& notes_json,
                     const std::string& model_path);
 
-// --t0 as a step index (UsageError otherwise).
-std::optional<std::size_t> parse_t0(const std::optional<std::string>& t0);
-
-// The sample for --target / --t0 (pipeline::resolve_sample; its errors name the option).
+// The sample for --target / --t0 (a count option: the step index; pipeline::resolve_sample,
+// its errors name the option).
 PredictionSample sample_from_args(const Scene& scene, const SampleSettings& settings,
-                               const std::optional<std::string>& target, const std::optional<std::string>& t0);
+                               const std::optional<std::string>& target, std::optional<std::size_t> t0);
 
 using pipeline::split_list;  // "a,b,,c" -> {a, b, c}
 

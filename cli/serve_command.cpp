@@ -6,7 +6,6 @@
 #include "web/server.h"
 
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -22,18 +21,6 @@ namespace {
 std::atomic<bool> stop_requested{false};
 
 extern "C" void request_stop(int) { stop_requested.store(true); }
-
-std::size_t parse_count(const ParsedArgs& args, const std::string& name, std::size_t fallback, std::size_t min,
-                        std::size_t max) {
-  const auto text = args.get(name);
-  if (!text) return fallback;
-  std::size_t value = 0;
-  const auto [ptr, ec] = std::from_chars(text->data(), text->data() + text->size(), value);
-  if (ec != std::errc() || ptr != text->data() + text->size() || value < min || value > max)
-    throw UsageError("--" + name + " expects a whole number in " + std::to_string(min) + ".." + std::to_string(max) +
-                     ", got '" + *text + "'");
-  return value;
-}
 
 // static/ below the current folder, else the one of the source tree this executable was
 // built from (<build>/bin/prime -> <source>/static).
@@ -71,9 +58,9 @@ void apply_access_options(const ParsedArgs& args, web::ServerOptions& options) {
 int serve(const ParsedArgs& args) {
   web::ServerOptions options;
   options.host = args.get("host").value_or("127.0.0.1");
-  options.port = static_cast<int>(parse_count(args, "port", 8080, 0, 65535));
-  options.workers = parse_count(args, "workers", 2, 1, 64);
-  options.queue = parse_count(args, "queue", 8, 0, 1024);
+  options.port = static_cast<int>(args.get_count("port", 8080));
+  options.workers = args.get_count("workers", 2);
+  options.queue = args.get_count("queue", 8);
   options.static_root = resolve_static_root(args.get("static"));
   options.workbench.data_root = args.get("data").value_or("samples");
   apply_access_options(args, options);
@@ -123,17 +110,17 @@ int serve(const ParsedArgs& args) {
 std::vector<CommandSpec> serve_commands() {
   return {{"serve",
            "start the web workbench (JSON API and interactive page) on a dataset; prints the URL",
-           with_params({{"data", "DIR", "dataset folder (default: samples)"},
-                        {"model", "PATH", "model file (default: samples/model/prime.pt when it exists)"},
-                        {"host", "H", "address to bind (default 127.0.0.1: this machine only; any other needs a token)"},
-                        {"allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's", true},
-                        {"token", "TOKEN", "require this access token, 16+ characters (PRIME_TOKEN does the same unseen by ps)"},
-                        {"new-token", "", "require a random access token, printed once in the URL"},
-                        {"port", "P", "TCP port (default 8080; 0 picks a free one)"},
-                        {"workers", "N", "threads for prediction and rendering (default 2)"},
-                        {"queue", "N", "requests waiting for a worker before the server answers 503 (default 8)"},
-                        {"static", "DIR", "folder of the page (default: static/ of the source tree)"},
-                        {"threads", "N", "torch threads (default: all cores)"}}),
+           with_params({text("data", "DIR", "dataset folder (default: samples)"),
+                        text("model", "PATH", "model file (default: samples/model/prime.pt when it exists)"),
+                        text("host", "H", "address to bind (default 127.0.0.1: this machine only; any other needs a token)"),
+                        text("allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's").repeated(),
+                        text("token", "TOKEN", "require this access token, 16+ characters (PRIME_TOKEN does the same unseen by ps)"),
+                        flag("new-token", "require a random access token, printed once in the URL"),
+                        count("port", "P", "TCP port (default 8080; 0 picks a free one)", 0, 65535),
+                        count("workers", "N", "threads for prediction and rendering (default 2)", 1, 64),
+                        count("queue", "N", "requests waiting for a worker before the server answers 503 (default 8)", 0, 1024),
+                        text("static", "DIR", "folder of the page (default: static/ of the source tree)"),
+                        threads_option("torch threads (default: all cores)")}),
            serve}};
 }
 

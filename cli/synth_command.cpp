@@ -6,7 +6,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <charconv>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -14,14 +13,6 @@
 namespace prime::cli {
 
 namespace {
-
-std::uint64_t parse_count(const std::string& name, const std::string& text) {
-  std::uint64_t value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size())
-    throw UsageError("--" + name + " expects a non-negative integer, got '" + text + "'");
-  return value;
-}
 
 synth::SynthOptions options_from(const ParsedArgs& args) {
   ParamSet params(synth::SynthOptions::param_specs());
@@ -41,15 +32,14 @@ std::string param_doc() {
 
 int run_synth(const ParsedArgs& args) {
   const std::filesystem::path out = args.require("out");
-  const std::uint64_t seed = parse_count("seed", args.get("seed").value_or("7"));
-  const std::uint64_t count = parse_count("count", args.get("count").value_or("24"));
-  const std::uint64_t first = parse_count("first", args.get("first").value_or("0"));
+  const std::uint64_t seed = args.get_count("seed", 7);
+  const std::uint64_t count = args.get_count("count", 24);
+  const std::uint64_t first = args.get_count("first", 0);
   const synth::SynthOptions options = options_from(args);
-  const std::string format_name = args.get("format").value_or("csv");
-  const io::ScenarioFormat format = format_name == "csv"       ? io::ScenarioFormat::Csv
-                                    : format_name == "parquet" ? io::ScenarioFormat::Parquet
-                                    : format_name == "both"    ? io::ScenarioFormat::Both
-                                                               : throw UsageError("--format expects csv, parquet or both, got '" + format_name + "'");
+  const std::string format_name = args.get("format").value_or("csv");  // one of its declared choices
+  const io::ScenarioFormat format = format_name == "parquet" ? io::ScenarioFormat::Parquet
+                                    : format_name == "both"  ? io::ScenarioFormat::Both
+                                                             : io::ScenarioFormat::Csv;
 
   nlohmann::ordered_json scenes = nlohmann::ordered_json::array();
   std::map<std::string, int> roads, focal_maneuvers, track_maneuvers, defects;
@@ -114,13 +104,13 @@ int run_synth(const ParsedArgs& args) {
 std::vector<CommandSpec> synth_commands() {
   return {{"synth",
            "write synthetic scenes (Argoverse 2 forecasting layout) made by the project's own generator",
-           {{"out", "DIR", "folder to write <scenario_id>/ scene folders into (created if missing)"},
-            {"seed", "N", "random seed; the same seed gives byte-identical files (default 7)"},
-            {"count", "M", "number of scenes (default 24: covers every road type and maneuver)"},
-            {"first", "I", "index of the first scene (default 0); scene i is the same in any run"},
-            {"format", "csv|parquet|both", "scenario table format (default csv; both writes row-identical twins)"},
-            {"param", "name=value", param_doc(), true},
-            {"json", "", "print one JSON document: scenes written, per-road and per-maneuver counts"}},
+           {text("out", "DIR", "folder to write <scenario_id>/ scene folders into (created if missing)").needed(),
+            count("seed", "N", "random seed; the same seed gives byte-identical files (default 7)"),
+            count("count", "M", "number of scenes (default 24: covers every road type and maneuver)"),
+            count("first", "I", "index of the first scene (default 0); scene i is the same in any run"),
+            choice("format", {"csv", "parquet", "both"}, "scenario table format (default csv; both writes row-identical twins)"),
+            param_option(synth::SynthOptions::param_specs(), param_doc()),
+            flag("json", "print one JSON document: scenes written, per-road and per-maneuver counts")},
            run_synth}};
 }
 

@@ -156,7 +156,7 @@ FeaturePass<Example> feature_pass(const ParsedArgs& args, const SampleSettings& 
   FeaturePass<Example> pass;
   const auto feature_start = Clock::now();
   pass.roots = split_list(args.require("data"));
-  const std::size_t scene_limit = args.get("limit-scenes") ? std::stoul(*args.get("limit-scenes")) : SIZE_MAX;
+  const std::size_t scene_limit = args.get_count("limit-scenes", SIZE_MAX);
   for (const auto& root : pass.roots) {
     const io::DatasetIndex index = index_or_fail(root);
     std::size_t done = 0;
@@ -537,14 +537,8 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
 
 int train(const ParsedArgs& args) {
   start_torch_program(args);
+  // --epochs is a train.epochs shortcut: params_from_args applies it.
   RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, 1, std::nullopt};
-  if (const auto e = args.get("epochs")) {
-    try {
-      run.params.set("train.epochs", std::stod(*e));
-    } catch (const std::exception& ex) {
-      throw UsageError("--epochs: " + std::string(ex.what()));
-    }
-  }
   const std::string method = args.get("method").value_or("prime");
   if (method != "prime" && method != "regressor")
     throw UsageError("--method expects prime or regressor, got '" + method + "'");
@@ -560,14 +554,7 @@ int train(const ParsedArgs& args) {
   run.quiet = args.has("quiet");
   run.split = fixed_split(args);
   run.resume = args.has("resume");
-  if (const auto every = args.get("validate-every")) {
-    try {
-      run.validate_every = std::stoul(*every);
-    } catch (const std::exception&) {
-      run.validate_every = 0;
-    }
-    if (run.validate_every == 0) throw UsageError("--validate-every expects a count of at least 1, got '" + *every + "'");
-  }
+  run.validate_every = args.get_count("validate-every", 1);
   run.command = "prime train";
   for (const auto& [name, values] : args.values_)
     for (const auto& v : values) run.command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
@@ -580,24 +567,24 @@ std::vector<CommandSpec> train_commands() {
   return {{"train",
            "train the learned evaluator (or, with --method regressor, the learning-only baseline) on the candidate sets "
            "of datasets; writes the model, a checkpoint and a JSON log",
-           with_params({{"data", "DIR[,DIR...]", "dataset folders (real and synthetic scenes are told apart and split separately)"},
-                        {"out", "PATH", "model file to write (after every epoch)"},
-                        {"method", "prime|regressor",
-                         "prime (default): PRIME's evaluator; regressor: the learning-only trajectory regressor "
-                         "(regressor.* tunables) on the same samples and split"},
-                        {"epochs", "N", "epochs (train.epochs)"},
-                        {"resume", "", "continue from PATH.checkpoint when it exists"},
-                        {"log", "PATH",
-                         "JSON log of every epoch (default: training_log.json beside --out; regressor_training_log.json "
-                         "with --method regressor)"},
-                        {"split", "train|val",
-                         "train on the scenes of this list of --split-file, validate every epoch on the other list's "
-                         "(scenes in neither are split by train.val_fraction as without --split)"},
-                        {"split-file", "PATH", "scene-level split (default samples/splits/shared_data.json)"},
-                        {"validate-every", "N", "validate every N epochs and after the last (default 1: every epoch)"},
-                        {"limit-scenes", "N", "use at most N scenes of each dataset folder"},
-                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
-                        {"quiet", "", "no progress bar"}}),
+           with_params({text("data", "DIR[,DIR...]", "dataset folders (real and synthetic scenes are told apart and split separately)").needed(),
+                        text("out", "PATH", "model file to write (after every epoch)").needed(),
+                        choice("method", {"prime", "regressor"},
+                               "prime (default): PRIME's evaluator; regressor: the learning-only trajectory regressor "
+                               "(regressor.* tunables) on the same samples and split"),
+                        tunable("epochs", "train.epochs"),
+                        flag("resume", "continue from PATH.checkpoint when it exists"),
+                        text("log", "PATH",
+                             "JSON log of every epoch (default: training_log.json beside --out; regressor_training_log.json "
+                             "with --method regressor)"),
+                        choice("split", {"train", "val"},
+                               "train on the scenes of this list of --split-file, validate every epoch on the other list's "
+                               "(scenes in neither are split by train.val_fraction as without --split)"),
+                        text("split-file", "PATH", "scene-level split (default samples/splits/shared_data.json)"),
+                        count("validate-every", "N", "validate every N epochs and after the last (default 1: every epoch)", 1),
+                        count("limit-scenes", "N", "use at most N scenes of each dataset folder"),
+                        threads_option("torch threads (default 1: more only pays on otherwise idle cores)"),
+                        flag("quiet", "no progress bar")}),
            train}};
 }
 
