@@ -260,13 +260,14 @@ ParsedArgs collect(const Leaf& leaf) {
   for (std::size_t i = 0; i < leaf.options.size(); ++i) {
     const OptionSpec& spec = leaf.spec->options[i];
     const CLI::Option* option = leaf.options[i];
-    const std::size_t given = spec.kind == ValueKind::Flag ? option->count() : option->results().size();
+    const bool is_flag = spec.value_name.empty();  // flag(), or the aggregate form {"name", "", "doc"}
+    const std::size_t given = is_flag ? option->count() : option->results().size();
     if (given == 0) {
       if (spec.required) throw UsageError("missing required option --" + spec.name + " <" + spec.value_name + ">");
       continue;
     }
     if (given > 1 && !spec.repeatable) throw UsageError("--" + spec.name + ": given " + std::to_string(given) + " times, once at most");
-    if (spec.kind == ValueKind::Flag) parsed.values_[spec.name] = {"1"};
+    if (is_flag) parsed.values_[spec.name] = {"1"};
     else parsed.values_[spec.name] = option->results();
     if (!spec.tunable.empty()) parsed.tunables_given_.emplace_back(spec.name, spec.tunable);
   }

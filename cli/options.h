@@ -2,17 +2,19 @@
 // Declared command-line options on CLI11: each subcommand lists its options once, and that
 // list drives parsing, type and range checks, error messages and the generated --help.
 //
-// How a command declares an option (the one way; see also cli/README.md):
+// How a command declares an option (the one way; cli/README.md has the same recipe):
 //   text("model", "PATH", "model file")                 -> args.get("model")      optional<string>
 //   flag("json", "print one JSON document")             -> args.has("json")
 //   count("workers", "N", "worker threads", 1, 64)      -> args.get_count("workers", 2)
-//   number("mpp", "M", "metres per pixel", 1e-3, 1e3)    -> args.get_number("mpp")  optional<double>
-//   choice("split", {"train", "val"}, "part of the split")
-//   numbers / extent / tunable(...) below; .needed() marks a required one, .repeated() one
+//   number("mpp", "M", "metres per pixel", 0)            -> args.get_number("mpp")  optional<double>
+//   choice("split", {"train", "val"}, "part of the split") -> args.get("split")
+//   tunable("epochs", "train.epochs")  (param_args.h)   -> applied by params_from_args
+//   numbers(...) and extent(...) below; .needed() marks a required one, .repeated() one
 //   that may be given more than once (args.all(name)).
 // Values are checked before the command runs, and every bad value reads the same way:
 // `--k 0: outside [1, 100]`, `--limit x: expected a whole number`; a command body never
-// converts option text itself.
+// converts option text itself. The aggregate form {"name", "VALUE", "doc"} still compiles
+// (a text option; {"name", "", "doc"} a flag): convert it to the typed form above.
 #include "params/param_spec.h"
 #include "pipeline/input_error.h"
 

@@ -21,7 +21,7 @@ prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(integration_tests integration prime_io prime_param_catalog)
 # The one test program that links libtorch (each costs a second to start and a long link).
 prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io prime_param_catalog)
-prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
+prime_test_folder(cli_tests cli prime_io prime_cli_options nlohmann_json::nlohmann_json)
 prime_test_folder(renderer_tests renderer prime_figures prime_io prime_param_catalog PNG::PNG pugixml::pugixml)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
 prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json

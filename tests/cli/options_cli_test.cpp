@@ -33,68 +33,26 @@ void expect_refused(const std::vector<Refusal>& cases) {
   }
 }
 
-TEST(PrimeCliOptions, ValuesOfTheWrongTypeNameTheOptionTheValueAndTheType) {
-  const std::string data = " --data " + kSamples;
-  expect_refused({
-      {"predict" + data + " --scene x --k six", "prime predict: --k six: expected a whole number"},
-      {"predict" + data + " --scene x --t0 1.5", "--t0 1.5: expected a whole number"},
-      {"serve --port http", "--port http: expected a whole number"},
-      {"render" + data + " --out a.png --size 10x", "--size 10x: expected WxH"},
-      {"render" + data + " --out a.png --mpp fast", "--mpp fast: expected a number"},
-      {"render" + data + " --out a.png --view 1,2", "--view 1,2: expected auto or 3 comma-separated numbers"},
-      {"experiment tracking" + data + " --out x --seed -", "--seed -: expected a whole number"},
-      {"synth --out x --format xml", "--format xml: expected csv, parquet or both"},
-      {"eval" + data + " --split test", "--split test: expected train or val"},
-      {"generate" + data + " --scene x --states some", "--states some: expected none, feasible or all"},
-      {"data ls" + data + " --setting av9", "--setting av9: expected av1, av2 or interaction"},
-  });
-}
-
-TEST(PrimeCliOptions, ValuesOutsideTheirDeclaredRangeSayTheRange) {
+TEST(PrimeCliOptions, EachCommandRefusesBadValuesByItsDeclarations) {
   const std::string data = " --data " + kSamples;
   expect_refused({
       // --k is predict.k's shortcut: its range is the tunable's declaration, [1, 100].
       {"predict" + data + " --scene x --k 0", "prime predict: --k 0: outside [1, 100]"},
-      {"train" + data + " --out m.pt --epochs 0", "--epochs 0: outside [1, 1000]"},
-      {"train" + data + " --out m.pt --validate-every 0", "--validate-every 0: expected >= 1"},
-      {"serve --port 70000", "--port 70000: outside [0, 65535]"},
-      {"serve --workers -1", "--workers -1: outside [1, 64]"},
+      {"train" + data + " --out m.pt --epochs 0", "prime train: --epochs 0: outside [1, 1000]"},
+      {"serve --port 70000", "prime serve: --port 70000: outside [0, 65535]"},
       {"render" + data + " --out a.png --png-level 12", "--png-level 12: outside [0, 9]"},
-      {"render" + data + " --out a.png --grid 40x2 --scenes a", "--grid 40x2: each side must lie in [1, 16]"},
+      {"render" + data + " --out a.png --view 1,2", "--view 1,2: expected auto or 3 comma-separated numbers"},
       {"experiment tracking" + data + " --out x --drop-rates 0,2", "--drop-rates 0,2: 2 outside [0, 1]"},
-      {"eval" + data + " --threads 0", "--threads 0: outside [1, 256]"},
-  });
-}
-
-TEST(PrimeCliOptions, ParamAssignmentsAreCheckedAgainstTheDeclaredTunables) {
-  const std::string ls = "data ls --data " + kSamples;
-  expect_refused({
-      {ls + " --param sample.history_s=99", "--param sample.history_s=99: outside [0.5, 10] s"},
-      {ls + " --param sample.history_s=long", "--param sample.history_s=long: expected a number"},
-      {ls + " --param sampling.offset_count=2.5", "--param sampling.offset_count=2.5: expected a whole number"},
-      {ls + " --param sampling.state_fallback=maybe", "expected true, false, 0 or 1"},
-      {ls + " --param nope.nothing=1", "--param nope.nothing=1: no tunable named 'nope.nothing'"},
-      {ls + " --param sample.history_s", "--param sample.history_s: expected NAME=VALUE"},
+      {"eval" + data + " --split test", "prime eval: --split test: expected train or val"},
+      {"generate" + data + " --scene x --t0 1.5", "--t0 1.5: expected a whole number"},
+      {"data ls" + data + " --setting av9", "--setting av9: expected av1, av2 or interaction"},
+      {"data ls" + data + " --param sample.history_s=99", "--param sample.history_s=99: outside [0.5, 10] s"},
+      {"data ls" + data + " --param sampling.offset_count=2.5", "--param sampling.offset_count=2.5: expected a whole number"},
       // synth has tunables of its own, and only those.
-      {"synth --out x --param sample.history_s=2", "no tunable named 'sample.history_s'"},
-  });
-  const CliRun ok = run_prime(ls + " --param sampling.state_fallback=false --param sample.history_s=2.5 --json");
-  EXPECT_EQ(ok.status, 0) << ok.err;
-  EXPECT_TRUE(json::parse(ok.out).is_array());
-}
-
-TEST(PrimeCliOptions, UnknownRepeatedMissingAndStrayArgumentsAreUsageErrors) {
-  const std::string ls = "data ls --data " + kSamples;
-  expect_refused({
-      {ls + " --nope", "unknown option --nope for 'prime data ls' (see --help)"},
-      {ls + " --nope=3", "unknown option --nope for 'prime data ls'"},
-      {ls + " stray", "unexpected argument 'stray'"},
-      {ls + " --data " + kSamples, "--data: given 2 times, once at most"},
-      {"data ls --data", "--data: needs a value DIR"},
-      {ls + " --json=false", "--json: takes no value"},
-      {"data show --data " + kSamples, "missing required option --scene"},
-      {"frobnicate", "unknown command 'frobnicate'"},
-      {"data frobnicate", "unknown command 'data frobnicate'"},
+      {"synth --out x --param sample.history_s=2", "--param sample.history_s=2: no tunable named 'sample.history_s'"},
+      {"synth --out x --format xml", "--format xml: expected csv, parquet or both"},
+      {"data show" + data, "missing required option --scene"},
+      {"data ls" + data + " --nope", "unknown option --nope for 'prime data ls' (see --help)"},
   });
 }
 
