@@ -7,6 +7,8 @@
 // the same training run (run_training).
 #include "baselines/regressor.h"
 #include "commands.h"
+#include "distributed_training.h"
+#include "feature_cache.h"
 #include "evaluation.h"
 #include "evaluator/evaluator.h"
 #include "evaluator/settings.h"
@@ -262,17 +264,44 @@ struct RunContext {
   bool quiet = false, resume = false;
   std::size_t validate_every = 1;  // --validate-every
   std::optional<FixedSplit> split;  // --split
+  // Data parallel (distributed_training.h): every rank runs the same command; rank 0 alone
+  // writes the model, the checkpoint and the log.
+  RankGroup* ranks = nullptr;
+  int rank = 0, world_size = 1, threads = 1;
+  double cache_mb = 8192;                        // --cache-mb
+  std::optional<std::string> feature_cache_dir;  // --feature-cache
 };
 
-std::function<void(const TrainProgress&)> progress_bar(const RunContext& run, std::size_t epoch) {
-  return [&run, epoch](const TrainProgress& p) {
+// Every rank's value summed (a world of one: the value itself).
+double summed_over_ranks(const RunContext& run, double value) {
+  if (run.ranks) run.ranks->sum(&value, 1);
+  return value;
+}
+
+// The machine's load over the last minute (/proc/loadavg), logged beside every timing: on
+// a shared machine a rate means little without it. -1 where it cannot be read.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one_minute = -1.0;
+  if (!(in >> one_minute)) return -1.0;
+  return one_minute;
+}
+
+// The progress line on stderr (never stdout): this epoch's bar, its ETA, and the run's
+// ETA (the rest of this epoch, then each epoch left at this rate plus the last validation
+// and file writing seen, overhead_s).
+std::function<void(const TrainProgress&)> progress_bar(const RunContext& run, std::size_t epoch, double overhead_s) {
+  return [&run, epoch, overhead_s](const TrainProgress& p) {
     if (run.quiet) return;
     const int width = 30;
     const int filled = p.total ? static_cast<int>(width * p.done / p.total) : width;
-    std::fprintf(stderr, "\repoch %zu/%zu [%s%s] %zu/%zu loss %.3f %.1f samples/s ETA %s   ", epoch + 1,
+    const double epochs_after = static_cast<double>(run.settings.train.epochs - epoch - 1);
+    const double epoch_s = p.samples_per_s > 0 ? static_cast<double>(p.total) / p.samples_per_s : 0.0;
+    const double run_eta = p.eta_s + overhead_s + epochs_after * (epoch_s + overhead_s);
+    std::fprintf(stderr, "\repoch %zu/%zu [%s%s] %zu/%zu loss %.3f %.1f samples/s ETA %s, run %s   ", epoch + 1,
                  run.settings.train.epochs, std::string(static_cast<std::size_t>(filled), '=').c_str(),
                  std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), p.done, p.total, p.loss,
-                 p.samples_per_s, duration_text(p.eta_s).c_str());
+                 p.samples_per_s, duration_text(p.eta_s).c_str(), duration_text(run_eta).c_str());
   };
 }
 
@@ -306,7 +335,14 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   log["parameters"] = method.parameters;
   log["epochs"] = json::array();
   std::size_t first_epoch = 0;
-  if (run.resume && std::filesystem::exists(run.checkpoint_path)) {
+  // Every rank resumes from the same checkpoint (a folder every rank sees) or none does.
+  const bool have_checkpoint = run.resume && std::filesystem::exists(run.checkpoint_path);
+  const double ranks_with_checkpoint = summed_over_ranks(run, have_checkpoint ? 1.0 : 0.0);
+  if (ranks_with_checkpoint != 0.0 && ranks_with_checkpoint != static_cast<double>(run.world_size))
+    throw std::runtime_error("rank " + std::to_string(run.rank) + (have_checkpoint ? " has " : " has no ") +
+                             run.checkpoint_path + " but another rank " + (have_checkpoint ? "has not" : "has") +
+                             ": --resume with several ranks needs the checkpoint in a folder every rank sees");
+  if (have_checkpoint) {
     const auto [epochs_done, log_json] = method.load_checkpoint(run.checkpoint_path);
     first_epoch = epochs_done;
     const json previous = json::parse(log_json);
@@ -316,13 +352,20 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   } else if (run.resume) {
     std::cerr << "train: no checkpoint " << run.checkpoint_path << ": starting afresh\n";
   }
+  // The ranks must hold the same samples in the same order (the same command on the same data).
+  const double train_total = summed_over_ranks(run, static_cast<double>(parts.train.size()));
+  if (train_total != static_cast<double>(parts.train.size()) * run.world_size)
+    throw std::runtime_error("rank " + std::to_string(run.rank) + " has " + std::to_string(parts.train.size()) +
+                             " training samples, other ranks another count: run the same command on the same data");
+  if (run.rank == 0)
   std::cerr << "train: " << (method.name == "prime" ? "" : method.name + ", ") << parts.train.size() << " training and "
             << parts.val.size() << " validation samples (" << split.dump() << "), " << method.parameters
             << " parameters, features in " << duration_text(log.value("feature_seconds", 0.0)) << "\n";
   std::size_t samples_trained = 0;
+  double overhead_s = 0.0;  // validation and files of the last epoch, for the run's ETA
   for (std::size_t epoch = first_epoch; epoch < run.settings.train.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
-    const EpochStats stats = method.train_epoch(parts.train, epoch, progress_bar(run, epoch));
+    const EpochStats stats = method.train_epoch(parts.train, epoch, progress_bar(run, epoch, overhead_s));
     const auto val_start = Clock::now();
     // Validation scores every candidate of every validation sample: on big sets it costs a
     // good part of an epoch, so --validate-every N skips it between (never on the last).
@@ -339,10 +382,23 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
                   {"val_seconds", val_seconds}};
     if (stats.candidates > 0)
       entry["train_candidates_per_sample"] = static_cast<double>(stats.candidates) / static_cast<double>(std::max<std::size_t>(1, stats.samples));
+    if (stats.cpu_seconds > 0) {
+      entry["train_cpu_seconds"] = stats.cpu_seconds;  // rank 0's process
+      entry["train_samples_per_cpu_s"] = static_cast<double>(stats.samples) / run.world_size / stats.cpu_seconds;
+    }
+    if (stats.tracks_encoded > 0) {
+      // Of what the forward passes encoded, the share that was real, not padding.
+      entry["padding"] = {{"tracks_real_share", static_cast<double>(stats.tracks_real) / static_cast<double>(stats.tracks_encoded)},
+                          {"candidates_real_share",
+                           static_cast<double>(stats.candidates) / static_cast<double>(std::max<std::size_t>(1, stats.candidates_encoded))}};
+    }
+    entry["load_average_1min"] = load_average();
     for (auto& [key, value] : fields.items()) entry[key] = value;
     log["epochs"].push_back(entry);
-    method.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
-    method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}});
+    if (run.rank == 0) {
+      method.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
+      method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}});
+    }
     // End to end: the epoch's training samples over everything the epoch took (training,
     // validation, checkpoint and model files); the run's figure adds the feature pass.
     samples_trained += stats.samples;
@@ -352,12 +408,16 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     log["epochs"].back()["end_to_end_samples_per_s"] = static_cast<double>(stats.samples) / epoch_seconds;
     log["run_seconds"] = run_seconds;
     log["run_samples_per_s"] = static_cast<double>(samples_trained) / run_seconds;
+    overhead_s = epoch_seconds - stats.seconds;
+    if (run.rank != 0) continue;
     write_json(run.log_path, log);
     if (!run.quiet) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end)\n", epoch + 1, stats.loss,
-                 summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds);
+    std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end, load %.1f)\n", epoch + 1,
+                 stats.loss, summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds,
+                 entry["load_average_1min"].get<double>());
   }
-  std::cerr << "train: wrote " << run.out_path << ", " << run.log_path << " and " << run.checkpoint_path << "\n";
+  if (run.rank == 0)
+    std::cerr << "train: wrote " << run.out_path << ", " << run.log_path << " and " << run.checkpoint_path << "\n";
   return 0;
 }
 
@@ -369,6 +429,8 @@ json run_log(const RunContext& run, const std::vector<std::string>& roots, doubl
               {"data", roots},
               {"setting", json::parse(ModelSetting::requested(run.params).to_json())},
               {"feature_seconds", feature_seconds},
+              {"ranks", run.world_size},
+              {"threads_per_rank", run.threads},
               {"augmentation",
                {{"global_scaling", {t.scale_min, t.scale_max}}, {"drop", t.drop_augmentation}, {"drop_rate_max", t.drop_rate_max}}}};
   json tunables = json::object();
@@ -392,15 +454,76 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   const auto grid_history = static_cast<std::size_t>(std::llround(setting.history_s / setting.step_s));
   const auto grid_future = static_cast<std::size_t>(std::llround(setting.future_s / setting.step_s));
   std::size_t other_grid = 0;
-  FeaturePass<TrainingExample> pass = feature_pass<TrainingExample>(
-      args, run.sample_settings, run.generator, run.quiet,
-      [&](const Scene& scene, const PredictionSample& sample, const CandidateSet& set) -> std::optional<TrainingExample> {
-        if (sample.history_steps != grid_history || sample.future_steps != grid_future) {
-          ++other_grid;
-          return std::nullopt;
-        }
-        return make_training_example(scene, sample, set, settings.model);
-      });
+  // The cache (feature_cache.h): in memory within --cache-mb, on disk with --feature-cache.
+  const double budget_mb = run.cache_mb;
+  std::size_t cache_bytes = 0;
+  const auto make = [&](const Scene& scene, const PredictionSample& sample,
+                        const CandidateSet& set) -> std::optional<TrainingExample> {
+    if (sample.history_steps != grid_history || sample.future_steps != grid_future) {
+      ++other_grid;
+      return std::nullopt;
+    }
+    auto ex = make_training_example(scene, sample, set, settings.model);
+    if (ex) {
+      cache_bytes += example_bytes(*ex);
+      if (static_cast<double>(cache_bytes) > budget_mb * 1048576.0)
+        throw std::runtime_error("the cached candidate sets and features pass --cache-mb " + std::to_string(run.cache_mb) +
+                                 " MB: raise it (the machine's memory allows) or train on fewer scenes (--split, "
+                                 "--limit-scenes)");
+    }
+    return ex;
+  };
+  FeaturePass<TrainingExample> pass;
+  json cache_log = {{"budget_mb", run.cache_mb}};
+  std::string cache_key;
+  const auto cache_start = Clock::now();
+  if (run.feature_cache_dir) {
+    std::vector<io::SceneEntry> entries;
+    for (const auto& root : split_list(args.require("data"))) {
+      const io::DatasetIndex index = index_or_fail(root);
+      const std::size_t limit = args.get("limit-scenes") ? std::stoul(*args.get("limit-scenes")) : SIZE_MAX;
+      for (std::size_t i = 0; i < std::min(limit, index.scenes.size()); ++i) entries.push_back(index.scenes[i]);
+    }
+    cache_key = feature_cache_key(entries, run.params, {"train.", "predict.", "regressor.", "metrics."});
+    cache_log["file"] = feature_cache_path(*run.feature_cache_dir, cache_key);
+    std::string why;
+    if (auto cached = read_feature_cache(*run.feature_cache_dir, cache_key, why)) {
+      pass.examples = std::move(cached->examples);
+      pass.roots = split_list(args.require("data"));
+      for (const auto& [name, n] : cached->counts) {
+        const auto dot = name.find('.');
+        if (name == "other_grid") other_grid = n;
+        else if (name.substr(dot + 1) == "scenes") pass.counts[name.substr(0, dot)].scenes = n;
+        else if (name.substr(dot + 1) == "samples") pass.counts[name.substr(0, dot)].samples = n;
+        else if (name.substr(dot + 1) == "skipped") pass.counts[name.substr(0, dot)].skipped = n;
+      }
+      for (const auto& ex : pass.examples) cache_bytes += example_bytes(ex);
+      pass.seconds = std::chrono::duration<double>(Clock::now() - cache_start).count();
+      cache_log["hit"] = true;
+      if (!run.quiet) std::cerr << "train: features of " << pass.examples.size() << " samples from " << cache_log["file"].get<std::string>() << "\n";
+    } else {
+      cache_log["hit"] = false;
+      cache_log["miss"] = why;
+    }
+  }
+  if (pass.examples.empty()) {
+    pass = feature_pass<TrainingExample>(args, run.sample_settings, run.generator, run.quiet, make);
+    if (run.feature_cache_dir && run.rank == 0) {
+      CachedPass cached;
+      cached.examples = pass.examples;
+      for (const auto& [source, c] : pass.counts) {
+        cached.counts[source + ".scenes"] = c.scenes;
+        cached.counts[source + ".samples"] = c.samples;
+        cached.counts[source + ".skipped"] = c.skipped;
+      }
+      cached.counts["other_grid"] = other_grid;
+      const auto write_start = Clock::now();
+      write_feature_cache(*run.feature_cache_dir, cache_key, cached);
+      cache_log["write_seconds"] = std::chrono::duration<double>(Clock::now() - write_start).count();
+    }
+  }
+  cache_log["samples"] = pass.examples.size();
+  cache_log["mb"] = static_cast<double>(cache_bytes) / 1048576.0;
   if (other_grid > 0)
     std::cerr << "train: " << other_grid << " samples skipped: their scene's time step gives another number of steps than "
               << grid_history << " + " << grid_future << " (the setting's grid)\n";
@@ -409,8 +532,10 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   Evaluator model(settings.model, settings.train.seed);
   model.set_trained_setting(ModelSetting::requested(run.params));
   Trainer trainer(model, settings.train);
+  trainer.set_rank_group(run.ranks);
   json log = run_log(run, pass.roots, pass.seconds, {"model.", "train.", "predict."});
   log["samples_skipped_other_steps"] = other_grid;
+  log["feature_cache"] = cache_log;
   log["candidate_subsampling"] =
       settings.train.max_candidates == 0
           ? std::string("none: every feasible candidate is scored in training")
@@ -537,6 +662,7 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
 
 int train(const ParsedArgs& args) {
   start_torch_program(args);
+  const DistributedConfig dist = distributed_config(args);
   RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, 1, std::nullopt};
   if (const auto e = args.get("epochs")) {
     try {
@@ -568,6 +694,29 @@ int train(const ParsedArgs& args) {
     }
     if (run.validate_every == 0) throw UsageError("--validate-every expects a count of at least 1, got '" + *every + "'");
   }
+  run.threads = args.get("threads") ? std::stoi(*args.get("threads")) : 1;
+  run.feature_cache_dir = args.get("feature-cache");
+  if (const auto mb = args.get("cache-mb")) {
+    try {
+      run.cache_mb = std::stod(*mb);
+    } catch (const std::exception&) {
+      run.cache_mb = 0;
+    }
+    if (!(run.cache_mb > 0)) throw UsageError("--cache-mb expects megabytes above 0, got '" + *mb + "'");
+  }
+  std::unique_ptr<RankGroup> ranks;
+  if (dist.world_size > 1) {
+    if (method != "prime")
+      throw UsageError("data-parallel training (WORLD_SIZE / --world-size " + std::to_string(dist.world_size) +
+                       ") is for --method prime; train the regressor with one rank");
+    ranks = connect_ranks(dist);
+    run.ranks = ranks.get();
+    run.rank = dist.rank;
+    run.world_size = dist.world_size;
+    if (run.rank != 0) run.quiet = true;  // one progress line: rank 0's
+    std::cerr << "train: rank " << dist.rank << " of " << dist.world_size << " (Gloo over " << dist.master_addr << ":"
+              << dist.master_port << ")\n";
+  }
   run.command = "prime train";
   for (const auto& [name, values] : args.values_)
     for (const auto& v : values) run.command += " --" + name + (name == "resume" || name == "quiet" ? "" : " " + v);
@@ -596,7 +745,20 @@ std::vector<CommandSpec> train_commands() {
                         {"split-file", "PATH", "scene-level split (default samples/splits/shared_data.json)"},
                         {"validate-every", "N", "validate every N epochs and after the last (default 1: every epoch)"},
                         {"limit-scenes", "N", "use at most N scenes of each dataset folder"},
-                        {"threads", "N", "torch threads (default 1: more only pays on otherwise idle cores)"},
+                        {"threads", "N", "torch threads per rank (default 1: more only pays on otherwise idle cores)"},
+                        {"world-size", "N",
+                         "data-parallel ranks (default WORLD_SIZE, else 1): every rank runs the same command, trains "
+                         "on its share of each batch, gradients are summed over the ranks (Gloo); rank 0 writes"},
+                        {"rank", "R", "this process's rank in [0, world size) (default RANK, else 0)"},
+                        {"master-addr", "HOST", "where rank 0 hosts the rendezvous store (default MASTER_ADDR, else 127.0.0.1)"},
+                        {"master-port", "PORT", "its TCP port (default MASTER_PORT, else 29500)"},
+                        {"dist-timeout", "S", "seconds to wait for the other ranks (default 600)"},
+                        {"cache-mb", "MB",
+                         "memory budget of the cached candidate sets and features, reused every epoch (default "
+                         "8192; the run stops, saying so, before passing it)"},
+                        {"feature-cache", "DIR",
+                         "also keep them on disk in DIR, keyed by data, tunables and executable: a rerun, a resume or "
+                         "another rank with the same key skips the generator"},
                         {"quiet", "", "no progress bar"}}),
            train}};
 }

@@ -29,8 +29,9 @@ prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_j
 # The pipeline library's own tests (links libtorch through the evaluator).
 prime_test_folder(pipeline_tests pipeline prime_pipeline)
 # cli_tests and renderer_tests run the real binary (the paper figures are checked as users make
-# them: `prime render` with default options); web_tests compare the API with it.
-foreach(t cli_tests web_tests renderer_tests)
+# them: `prime render` with default options); web_tests compare the API with it; evaluator_tests
+# start data-parallel `prime train` ranks.
+foreach(t cli_tests web_tests renderer_tests evaluator_tests)
   if(TARGET ${t})
     add_dependencies(${t} prime)
     target_compile_definitions(${t} PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
