@@ -456,7 +456,7 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   std::size_t other_grid = 0;
   // The cache (feature_cache.h): in memory within --cache-mb, on disk with --feature-cache.
   const double budget_mb = run.cache_mb;
-  std::size_t cache_bytes = 0;
+  std::size_t cache_bytes = 0, cached_samples = 0;
   const auto make = [&](const Scene& scene, const PredictionSample& sample,
                         const CandidateSet& set) -> std::optional<TrainingExample> {
     if (sample.history_steps != grid_history || sample.future_steps != grid_future) {
@@ -466,9 +466,11 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
     auto ex = make_training_example(scene, sample, set, settings.model);
     if (ex) {
       cache_bytes += example_bytes(*ex);
+      ++cached_samples;
       if (static_cast<double>(cache_bytes) > budget_mb * 1048576.0)
-        throw std::runtime_error("the cached candidate sets and features pass --cache-mb " + std::to_string(run.cache_mb) +
-                                 " MB: raise it (the machine's memory allows) or train on fewer scenes (--split, "
+        throw std::runtime_error("the cached candidate sets and features of " + std::to_string(cached_samples) +
+                                 " samples pass --cache-mb " + json(run.cache_mb).dump() +
+                                 " MB: raise it (as the machine's memory allows) or train on fewer scenes (--split, "
                                  "--limit-scenes)");
     }
     return ex;
@@ -504,6 +506,8 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
     } else {
       cache_log["hit"] = false;
       cache_log["miss"] = why;
+      if (std::filesystem::exists(cache_log["file"].get<std::string>()))
+        std::cerr << "train: feature cache " << why << ": computing the features again\n";
     }
   }
   if (pass.examples.empty()) {

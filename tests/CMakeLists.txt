@@ -19,8 +19,9 @@ endfunction()
 prime_test_folder(engine_tests engine prime_engine)
 prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(integration_tests integration prime_io)
-# The one test program that links libtorch (each costs a second to start and a long link).
-prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io)
+# The one test program that links libtorch (each costs a second to start and a long link); the
+# distributed-training test reads model weights with it.
+prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io torch nlohmann_json::nlohmann_json)
 prime_test_folder(cli_tests cli prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(renderer_tests renderer prime_figures prime_io PNG::PNG pugixml::pugixml)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
