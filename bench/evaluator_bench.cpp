@@ -26,6 +26,9 @@ using namespace prime;
 struct BenchData {
   std::vector<TrainingExample> examples;
   std::size_t scene_example = 0;  // the one whose candidate count is nearest 500
+  // What rebuilding an example takes (the uncached epoch): its scene and sample.
+  std::vector<Scene> scenes;
+  std::vector<std::pair<std::size_t, PredictionSample>> sources;  // [example] -> (scene, sample)
 };
 
 const BenchData& bench_data() {
@@ -34,10 +37,14 @@ const BenchData& bench_data() {
     const ParamSet params = default_params();
     const io::DatasetIndex index = io::index_dataset(std::string(PRIME_SOURCE_DIR) + "/samples/scenes");
     for (const auto& entry : index.scenes) {
-      const Scene scene = io::load_scene(entry);
+      d.scenes.push_back(io::load_scene(entry));
+      const Scene& scene = d.scenes.back();
       for (const auto& sample : select_samples(scene, SampleSettings::from(params)).samples) {
         const CandidateSet set = generate_candidates(scene, sample, GeneratorSettings::from(params));
-        if (auto ex = make_training_example(scene, sample, set, ModelSettings{})) d.examples.push_back(std::move(*ex));
+        if (auto ex = make_training_example(scene, sample, set, ModelSettings{})) {
+          d.examples.push_back(std::move(*ex));
+          d.sources.emplace_back(d.scenes.size() - 1, sample);
+        }
       }
     }
     for (std::size_t i = 0; i < d.examples.size(); ++i) {
@@ -90,8 +97,22 @@ void BM_EvaluatorInference(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluatorInference)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One epoch over 64 samples with the default training settings (batch 64 by gradient
-// accumulation over micro-batches of 8, at most 128 candidates per sample, augmentation on).
+// Useful FLOPs of one training step over these samples: forward and backward (about twice
+// the forward) of each sample alone at its subsampled candidate count, padding not counted.
+double training_flops(const std::vector<TrainingExample>& samples, const TrainSettings& t) {
+  double flops = 0.0;
+  for (const auto& ex : samples) {
+    const SampleFeatures& f = ex.features;
+    const std::size_t n = t.max_candidates == 0 ? f.num_candidates : std::min(f.num_candidates, t.max_candidates);
+    flops += 3.0 * net::forward_flops(ModelSettings{}, f.num_paths, f.num_agents, n, f.history_steps, f.future_steps);
+  }
+  return flops;
+}
+
+// The network's training step alone: one epoch over 64 samples with the default training
+// settings (batch 64 by gradient accumulation over micro-batches of 8, at most 128
+// candidates per sample, augmentation on), features cached. fraction_of_sgemm: its useful
+// FLOP/s over torch::mm's rate at the same thread count, measured in the same run.
 void BM_EvaluatorTraining(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
   const BenchData& d = bench_data();
@@ -100,17 +121,29 @@ void BM_EvaluatorTraining(benchmark::State& state) {
   Evaluator model(ModelSettings{}, 1);
   Trainer trainer(model, TrainSettings{});
   std::size_t epoch = 0;
-  for (auto _ : state) trainer.train_epoch(batch, epoch++);
+  double real_share = 0.0;
+  for (auto _ : state) {
+    const EpochStats stats = trainer.train_epoch(batch, epoch++);
+    real_share = static_cast<double>(stats.tracks_real) / static_cast<double>(std::max<std::size_t>(1, stats.tracks_encoded));
+  }
+  const double flops = training_flops(batch, TrainSettings{});
+  const double rate = sgemm_rate();
   state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["sgemm_GFLOPS"] = rate * 1e-9;
+  state.counters["fraction_of_sgemm"] = benchmark::Counter(flops / rate, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tracks_real_share"] = real_share;
 }
-BENCHMARK(BM_EvaluatorTraining)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_EvaluatorTraining)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
 // The training run's whole epoch (what `prime train` does per epoch once the features are
 // cached): the network's training step over 64 samples as above, then validation of 16
 // held-out samples scoring every candidate, then the checkpoint file. samples_per_s is the
 // end-to-end figure of the training log (end_to_end_samples_per_s), to set beside
 // BM_EvaluatorTraining's network-only one; network_share is the fraction of the epoch the
-// training step takes.
+// training step takes. Each iteration also rebuilds the 80 samples' candidate sets and
+// features (generator + features, what an epoch without the cache would add), timed apart:
+// uncached_samples_per_s and cached_speedup are that same-run comparison.
 void BM_TrainingRunEpoch(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
   const BenchData& d = bench_data();
@@ -121,20 +154,34 @@ void BM_TrainingRunEpoch(benchmark::State& state) {
   Trainer trainer(model, TrainSettings{});
   const std::string checkpoint = (std::filesystem::temp_directory_path() / "evaluator_bench.checkpoint").string();
   std::size_t epoch = 0;
-  double network_seconds = 0.0, total_seconds = 0.0;
+  double network_seconds = 0.0, total_seconds = 0.0, rebuild_seconds = 0.0;
+  const ParamSet params = default_params();
+  const GeneratorSettings generator = GeneratorSettings::from(params);
   for (auto _ : state) {
+    const auto rebuild_start = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < train.size() + val.size(); ++i) {
+      const auto& [scene, sample] = d.sources[i % d.sources.size()];
+      const CandidateSet set = generate_candidates(d.scenes[scene], sample, generator);
+      benchmark::DoNotOptimize(make_training_example(d.scenes[scene], sample, set, ModelSettings{}));
+    }
     const auto start = std::chrono::steady_clock::now();
     const EpochStats stats = trainer.train_epoch(train, epoch);
     benchmark::DoNotOptimize(trainer.validate(val, PredictSettings{}, 2.0));
     trainer.save_checkpoint(checkpoint, ++epoch, "{}");
+    const auto end = std::chrono::steady_clock::now();
     network_seconds += stats.seconds;
-    total_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    total_seconds += std::chrono::duration<double>(end - start).count();
+    rebuild_seconds += std::chrono::duration<double>(start - rebuild_start).count();
+    state.SetIterationTime(std::chrono::duration<double>(end - start).count());
   }
   std::filesystem::remove(checkpoint);
+  const double iterations = static_cast<double>(state.iterations());
   state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["network_share"] = total_seconds > 0 ? network_seconds / total_seconds : 0.0;
+  state.counters["uncached_samples_per_s"] = 64.0 * iterations / (total_seconds + rebuild_seconds);
+  state.counters["cached_speedup"] = (total_seconds + rebuild_seconds) / total_seconds;
 }
-BENCHMARK(BM_TrainingRunEpoch)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_TrainingRunEpoch)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseManualTime()->Iterations(2);
 
 }  // namespace
 
