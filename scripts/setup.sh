@@ -14,7 +14,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev nlohmann-json3-dev
   libsnappy-dev libzstd-dev
-  libtorch-dev libopenblas0-openmp
+  libtorch-dev libopenblas0-openmp libgloo-dev
   libosmesa6-dev libpng-dev
   libcpp-httplib-dev
   libpugixml-dev libgeographiclib-dev libfreetype-dev fonts-dejavu-core libcli11-dev
