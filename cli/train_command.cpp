@@ -502,7 +502,7 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
       for (const auto& ex : pass.examples) cache_bytes += example_bytes(ex);
       pass.seconds = std::chrono::duration<double>(Clock::now() - cache_start).count();
       cache_log["hit"] = true;
-      if (!run.quiet) std::cerr << "train: features of " << pass.examples.size() << " samples from " << cache_log["file"].get<std::string>() << "\n";
+      std::cerr << "train: features of " << pass.examples.size() << " samples from " << cache_log["file"].get<std::string>() << "\n";
     } else {
       cache_log["hit"] = false;
       cache_log["miss"] = why;
