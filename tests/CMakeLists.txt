@@ -19,8 +19,9 @@ endfunction()
 prime_test_folder(engine_tests engine prime_engine prime_param_catalog)
 prime_test_folder(io_tests io prime_io nlohmann_json::nlohmann_json)
 prime_test_folder(integration_tests integration prime_io prime_param_catalog)
-# The one test program that links libtorch (each costs a second to start and a long link).
-prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io prime_param_catalog)
+# The one test program that links libtorch (each costs a second to start and a long link); the
+# distributed-training test reads model weights with it.
+prime_test_folder(evaluator_tests evaluator prime_evaluator prime_io prime_param_catalog torch nlohmann_json::nlohmann_json)
 prime_test_folder(cli_tests cli prime_io prime_cli_options nlohmann_json::nlohmann_json)
 prime_test_folder(renderer_tests renderer prime_figures prime_io prime_param_catalog PNG::PNG pugixml::pugixml)
 # Links libtorch through prime_web's evaluator; the tests run without a model file.
@@ -29,8 +30,9 @@ prime_test_folder(web_tests web prime_web prime_io PkgConfig::HTTPLIB nlohmann_j
 # The pipeline library's own tests (links libtorch through the evaluator).
 prime_test_folder(pipeline_tests pipeline prime_pipeline)
 # cli_tests and renderer_tests run the real binary (the paper figures are checked as users make
-# them: `prime render` with default options); web_tests compare the API with it.
-foreach(t cli_tests web_tests renderer_tests)
+# them: `prime render` with default options); web_tests compare the API with it; evaluator_tests
+# start data-parallel `prime train` ranks.
+foreach(t cli_tests web_tests renderer_tests evaluator_tests)
   if(TARGET ${t})
     add_dependencies(${t} prime)
     target_compile_definitions(${t} PRIVATE PRIME_EXE="$<TARGET_FILE:prime>")
