@@ -1,7 +1,7 @@
 // Candidates per millisecond of PRIME's generator on one thread, every check included, on
 // the real samples of ../shared/data (Argoverse 1 setting), against the implementation of
 // commit 9f89100 (bench/legacy_generator.cpp) on the same samples in the same run; prints
-// the medians and their ratio at the end:
+// the medians and their ratios at the end:
 //   build/bench/generator_bench
 #include "generator/candidates.h"
 #include "io/dataset.h"
@@ -72,9 +72,23 @@ void run(benchmark::State& state, Generate generate) {
 
 void BM_GenerateCandidates(benchmark::State& state) { run(state, generate_candidates); }
 void BM_LegacyGenerator(benchmark::State& state) { run(state, legacy::legacy_generate_candidates); }
+// The same, then one state of every candidate read: the states are made per path on first
+// read (candidates.h), so this is what a caller pays that reads them all, as the evaluator's
+// features and the JSON views do.
+void BM_GenerateAndReadStates(benchmark::State& state) {
+  run(state, [](const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings) {
+    CandidateSet set = generate_candidates(scene, sample, settings);
+    double sum = 0.0;
+    for (const auto* group : {&set.feasible, &set.rejected})
+      for (const Candidate& c : *group) sum += c.states.back().position.x();
+    benchmark::DoNotOptimize(sum);
+    return set;
+  });
+}
 // Interleaved repetitions, so both see the same machine load; medians reported.
 BENCHMARK(BM_LegacyGenerator)->Unit(benchmark::kMillisecond)->MinTime(1.0)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_GenerateCandidates)->Unit(benchmark::kMillisecond)->MinTime(1.0)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_GenerateAndReadStates)->Unit(benchmark::kMillisecond)->MinTime(1.0)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Console output as usual, plus the medians' ratio at the end.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -90,6 +104,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (now == medians_.end() || old == medians_.end() || old->second <= 0) return;
     std::printf("candidates per ms (median of 5): now %.0f, 9f89100 %.0f, ratio %.2f\n", now->second, old->second,
                 now->second / old->second);
+    if (const auto read = medians_.find("BM_GenerateAndReadStates"); read != medians_.end())
+      std::printf("with every candidate's states read: %.0f, ratio %.2f\n", read->second, read->second / old->second);
   }
 
  private:

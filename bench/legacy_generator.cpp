@@ -73,12 +73,25 @@ struct LateralProfile {
   std::vector<double> d, d_d, d_dd;
 };
 
+// The states of one batch (one longitudinal profile, every lateral one), computed eagerly as
+// the old generator did; candidates point into it. (The old generator allocated one vector
+// per candidate; one per batch here, so the baseline is if anything a little faster.)
+class EagerStates final : public StateBlock {
+ public:
+  EagerStates(std::size_t candidates, std::size_t steps) : StateBlock(steps), states(candidates * steps) {}
+  std::vector<TrajectoryState> states;
+
+ protected:
+  void fill(std::vector<TrajectoryState>& out) const override { out = states; }
+};
+
 // Every lateral profile on one longitudinal profile. Step-major, so each reference point
 // is loaded once for all the lateral profiles that use it. A state the conversion refuses
 // keeps the reference position and marks the candidate with reject_step (reason Singular
 // is set by check_constraints).
 std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector<LateralProfile>& lateral,
-                               const std::vector<double>& times, std::size_t path, std::size_t speed_index) {
+                               const std::vector<double>& times, std::size_t path, std::size_t speed_index,
+                               EagerStates& block) {
   const std::size_t steps = times.size();
   std::vector<Candidate> batch(lateral.size());
   for (std::size_t j = 0; j < lateral.size(); ++j) {
@@ -88,7 +101,6 @@ std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector
     c.offset_index = j;
     c.end_speed = lon.end_speed;
     c.end_offset = lateral[j].end_offset;
-    c.states.resize(steps);
   }
   for (std::size_t k = 0; k < steps; ++k) {
     const ReferencePoint& ref = lon.ref[k];
@@ -96,7 +108,7 @@ std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector
       const LateralProfile& lat = lateral[j];
       const FrenetState fs{lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]};
       CartesianState cart;
-      TrajectoryState& st = batch[j].states[k];
+      TrajectoryState& st = block.states[j * steps + k];
       st.t = times[k];
       st.s = fs.s;
       st.d = fs.d;
@@ -117,24 +129,23 @@ std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector
 
 // Environmental checks over the whole horizon first, then kinematic ones step by step;
 // the first failure is the candidate's reason.
-void check_constraints(Candidate& c, const LongitudinalProfile& lon, const LaneMap& map,
-                       const std::vector<ObstacleBox>& obstacles, const ConstraintSettings& cs) {
+void check_constraints(Candidate& c, const TrajectoryState* states, std::size_t steps, const LongitudinalProfile& lon,
+                       const LaneMap& map, const std::vector<ObstacleBox>& obstacles, const ConstraintSettings& cs) {
   const int singular_at = c.reject_step;
   c.reject_step = -1;
   auto reject = [&](RejectReason r, std::size_t k) {
     c.reason = r;
     c.reject_step = static_cast<int>(k);
   };
-  const std::size_t steps = c.states.size();
   if (cs.environment) {
     for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-      if (!map.on_road_surface(c.states[k].position)) reject(RejectReason::OffRoad, k);
+      if (!map.on_road_surface(states[k].position)) reject(RejectReason::OffRoad, k);
       for (const ObstacleBox& box : obstacles)
-        if (c.feasible() && box.contains(c.states[k].position)) reject(RejectReason::Obstacle, k);
+        if (c.feasible() && box.contains(states[k].position)) reject(RejectReason::Obstacle, k);
     }
   }
   for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-    const TrajectoryState& st = c.states[k];
+    const TrajectoryState& st = states[k];
     if (static_cast<int>(k) == singular_at) reject(RejectReason::Singular, k);
     else if (lon.s_d[k] < -0.05) reject(RejectReason::Reverse, k);
     else if (st.speed > cs.max_speed) reject(RejectReason::Speed, k);
@@ -238,9 +249,11 @@ CandidateSet legacy_generate_candidates(const Scene& scene, const PredictionSamp
     }
 
     for (std::size_t i = 0; i < longitudinal.size(); ++i) {
-      std::vector<Candidate> batch = combine(longitudinal[i], lateral, times, out.paths.size(), i);
+      auto block = std::make_shared<EagerStates>(lateral.size(), steps);
+      std::vector<Candidate> batch = combine(longitudinal[i], lateral, times, out.paths.size(), i, *block);
       for (Candidate& c : batch) {
-        check_constraints(c, longitudinal[i], map, obstacles, cs);
+        c.states = CandidateStates(block, c.offset_index, steps);
+        check_constraints(c, block->states.data() + c.offset_index * steps, steps, longitudinal[i], map, obstacles, cs);
         if (c.feasible()) {
           ++summary.feasible;
           out.feasible.push_back(std::move(c));

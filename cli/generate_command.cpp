@@ -82,7 +82,10 @@ json miss_record(const MissDiagnosis& m) {
           {"reason", m.stage == MissStage::Rejected ? json(to_string(m.reason)) : json(nullptr)},
           {"reaching", m.reaching},
           {"reaching_by_reason", reaching},
-          {"nearest_path_offset", m.stage == MissStage::NoLane ? json(nullptr) : json(m.nearest_path_offset)}};
+          {"nearest_path_offset", m.stage == MissStage::NoLane ? json(nullptr) : json(m.nearest_path_offset)},
+          {"truth_travel", m.stage == MissStage::NoLane ? json(nullptr) : json(m.truth_travel)},
+          {"truth_offset", m.stage == MissStage::NoLane ? json(nullptr) : json(m.truth_offset)},
+          {"sampled_travel", m.stage == MissStage::NoLane ? json(nullptr) : json::array({m.sampled_travel_min, m.sampled_travel_max})}};
 }
 
 // One sample's coverage numbers: the record that shard files hold and reports sum.
@@ -94,6 +97,8 @@ json coverage_record(const Scene& scene, const PredictionSample& sample, std::si
   // Stationary: neither the estimate nor the recorded future moves (a car waiting at a light
   // that pulls away within the horizon is moving).
   const Track& target = *scene.find_track(sample.target_id);
+  const std::size_t last = sample.last_step();
+  const bool has_truth = last < target.steps() && target.valid[last];
   const bool moving = set.state.speed >= kMovingSpeed ||
                       target.max_displacement(sample.t0, std::min(sample.last_step(), target.steps() - 1)) > kMovingDisplacement;
   return {{"index", index},
@@ -113,12 +118,14 @@ json coverage_record(const Scene& scene, const PredictionSample& sample, std::si
           {"failure", set.failure.empty() ? json(nullptr) : json(set.failure.substr(0, set.failure.find(" in scene")))},
           {"oracle_ade", best ? json(best->ade) : json(nullptr)},
           {"oracle_fde", best ? json(best->fde) : json(nullptr)},
-          // no feasible candidate: the set cannot cover the truth
-          {"oracle_miss", !best || best->miss}};
+          // no feasible candidate: the set cannot cover the truth; without a recorded
+          // future (test splits) there is nothing to miss, and MR leaves the sample out
+          {"has_truth", has_truth},
+          {"oracle_miss", has_truth && (!best || best->miss)}};
 }
 
 json coverage_report(const std::vector<json>& records) {
-  std::size_t samples = 0, with_paths = 0, with_feasible = 0, misses = 0, with_oracle = 0;
+  std::size_t samples = 0, with_paths = 0, with_feasible = 0, misses = 0, with_oracle = 0, with_truth = 0;
   double paths = 0, reachable = 0, feasible = 0, candidates = 0, ade = 0, fde = 0, generator_ms = 0;
   std::vector<double> times, feasible_counts;
   std::map<std::string, std::size_t> reasons;
@@ -158,6 +165,7 @@ json coverage_report(const std::vector<json>& records) {
       with_feasible += r.at("feasible").get<std::size_t>() > 0;
       if (!r.at("failure").is_null()) ++failures[r["failure"].get<std::string>()];
       misses += r.at("oracle_miss").get<bool>();
+      with_truth += r.value("has_truth", true);
       if (!r.at("oracle_fde").is_null()) {
         ++with_oracle;
         ade += r.at("oracle_ade").get<double>();
@@ -192,7 +200,8 @@ json coverage_report(const std::vector<json>& records) {
       {"rejected_by_reason", reasons},
       {"oracle_minADE", with_oracle ? ade / static_cast<double>(with_oracle) : 0.0},
       {"oracle_minFDE", with_oracle ? fde / static_cast<double>(with_oracle) : 0.0},
-      {"oracle_MR", static_cast<double>(misses) / n},
+      {"samples_with_truth", with_truth},
+      {"oracle_MR", static_cast<double>(misses) / std::max<double>(1.0, static_cast<double>(with_truth))},
       {"time_per_target_ms", generator_ms / n},
       {"time_per_target_ms_median", median(times)},
       {"candidates_per_ms", generator_ms > 0 ? candidates / generator_ms : 0.0},
@@ -236,7 +245,7 @@ int print_coverage(const ParsedArgs& args, const json& report) {
   std::printf("rejected by reason     ");
   for (const auto& [why, count] : report["rejected_by_reason"].items()) std::printf(" %s=%zu", why.c_str(), count.get<std::size_t>());
   std::printf("\noracle minADE / minFDE  %.3f / %.3f m\n", report["oracle_minADE"].get<double>(), report["oracle_minFDE"].get<double>());
-  std::printf("oracle MR (2 m)         %.2f %% (samples without a feasible candidate count as misses)\n",
+  std::printf("oracle MR (2 m)         %.2f %% (of samples with a recorded future; no feasible candidate counts as a miss)\n",
               100.0 * report["oracle_MR"].get<double>());
   std::printf("time per target         %.2f ms mean, %.2f ms median; %.0f candidates per ms (one thread)\n",
               report["time_per_target_ms"].get<double>(), report["time_per_target_ms_median"].get<double>(),

@@ -92,22 +92,6 @@ std::vector<double> linspace(double lo, double hi, std::size_t n) {
   return v;
 }
 
-// One longitudinal profile with the reference point under it at every step, shared by
-// all lateral profiles it is combined with.
-struct LongitudinalProfile {
-  double end_speed = 0.0;
-  double s0 = 0.0;  // arc length at t0
-  std::vector<double> s, s_d, s_dd;
-  std::vector<ReferencePoint> ref;
-};
-
-// A lateral profile in time: d, d_d, d_dd at every step. In arc length (low speed) its
-// quintic is rebuilt per longitudinal profile, over the distance that profile drives.
-struct LateralProfile {
-  double end_offset = 0.0;
-  std::vector<double> d, d_d, d_dd;
-};
-
 // The sampled end offsets: d_lane / 2 either side, with the one nearest the current offset
 // moved onto it, so that keeping the current offset is always a candidate (the only one a
 // car about to stop, or pulling away, can drive without bending hard).
@@ -120,134 +104,166 @@ std::vector<double> end_offsets(double d0, const SamplingSettings& sp) {
   return v;
 }
 
-struct LateralStart {
-  double d0 = 0.0;
-  double d0_t = 0.0;  // dd/dt, for d(t)
-  double d0_s = 0.0;  // dd/ds, for d(s)
+// A lateral quintic is linear in its end offset d_j (every other boundary value is fixed per
+// path, or per longitudinal profile in arc length): d_j = base + d_j * unit, and the same for
+// its derivatives. So one basis serves every end offset, and so do the splines of the check.
+struct LateralBasis {
+  double d = 0.0, d1 = 0.0, d2 = 0.0;     // the profile ending at offset 0
+  double de = 0.0, d1e = 0.0, d2e = 0.0;  // per metre of end offset
 };
 
-void set_state(TrajectoryState& st, const CartesianState& cart) {
-  st.position = cart.position;
-  st.heading = cart.heading;
-  st.speed = cart.speed;
-  st.accel = cart.accel;
-  st.kappa = cart.kappa;
-}
+// Everything one path's candidates are made of: per longitudinal profile i and step k the
+// arc length, its rates and the reference point under it (looked up once for all lateral
+// profiles), and the lateral bases. Candidate (i, j) is index i * offsets + j.
+class PathSampling final : public StateBlock {
+ public:
+  PathSampling(std::size_t steps, std::size_t speeds, std::size_t offsets, bool arc_length)
+      : StateBlock(steps), steps(steps), speeds(speeds), offsets(offsets), arc_length(arc_length) {
+    s.resize(speeds * steps);
+    s_d.resize(speeds * steps);
+    s_dd.resize(speeds * steps);
+    inv_s_d.resize(speeds * steps);
+    ref.resize(speeds * steps);
+    lateral.resize(arc_length ? speeds * steps : steps);
+  }
 
-// Every lateral profile on one longitudinal profile. Step-major, so each reference point
-// is loaded once for all the lateral profiles that use it. A state the conversion refuses
-// keeps the reference position and marks the candidate with reject_step (reason Singular
-// is set by check_constraints).
-std::vector<Candidate> combine(const LongitudinalProfile& lon, const std::vector<LateralProfile>& lateral,
-                               const LateralStart& start, bool arc_length, const std::vector<double>& times,
-                               std::size_t path, std::size_t speed_index) {
-  const std::size_t steps = times.size();
-  std::vector<Candidate> batch(lateral.size());
-  for (std::size_t j = 0; j < lateral.size(); ++j) {
-    Candidate& c = batch[j];
-    c.path = path;
-    c.speed_index = speed_index;
-    c.offset_index = j;
-    c.end_speed = lon.end_speed;
-    c.end_offset = lateral[j].end_offset;
-    c.states.resize(steps);
-  }
-  // d(s): quintic from [d0, d0', 0] to [d_j, 0, 0] over the distance this profile drives.
-  std::vector<QuinticPolynomial> in_arc;
-  double s0 = 0.0, travel = 0.0;
-  if (arc_length) {
-    s0 = lon.s0;
-    travel = std::max(lon.s.back() - s0, 1e-3);
-    for (const LateralProfile& lat : lateral)
-      in_arc.push_back(quintic_from_boundary(start.d0, start.d0_s, 0.0, lat.end_offset, 0.0, 0.0, travel));
-  }
-  for (std::size_t k = 0; k < steps; ++k) {
-    const ReferencePoint& ref = lon.ref[k];
-    const double u = std::clamp(lon.s[k] - s0, 0.0, travel);
-    for (std::size_t j = 0; j < lateral.size(); ++j) {
-      CartesianState cart;
-      TrajectoryState& st = batch[j].states[k];
-      st.t = times[k];
-      st.s = lon.s[k];
-      bool ok;
-      if (arc_length) {
-        const QuinticPolynomial& q = in_arc[j];
-        st.d = q.value(u);
-        ok = frenet_to_cartesian_arc(ref, lon.s_d[k], lon.s_dd[k], st.d, q.d1(u), q.d2(u), cart);
-      } else {
-        const LateralProfile& lat = lateral[j];
-        st.d = lat.d[k];
-        ok = frenet_to_cartesian(ref, {lon.s[k], lon.s_d[k], lon.s_dd[k], lat.d[k], lat.d_d[k], lat.d_dd[k]}, cart);
-      }
-      if (!ok) {
-        if (batch[j].reject_step < 0) batch[j].reject_step = static_cast<int>(k);
-        st.position = ref.position;
-        continue;
-      }
-      set_state(st, cart);
+  const std::size_t steps, speeds, offsets;
+  const bool arc_length;  // lateral profiles d(s) (bases per (i, k)) rather than d(t) (per k)
+  std::vector<double> times, end_speeds, end_offsets;
+  std::vector<double> s, s_d, s_dd, inv_s_d;  // per (i, k); inv_s_d = 0 for a (nearly) stopped car
+  std::vector<ReferencePoint> ref;            // per (i, k)
+  std::vector<LateralBasis> lateral;
+
+  const LateralBasis& basis(std::size_t i, std::size_t k) const { return lateral[arc_length ? i * steps + k : k]; }
+
+  // The lateral offset of candidate (i, j) at step k with its slopes in arc length, d' and
+  // d''; `stopped_speed` is the speed of a (nearly) stopped car's sideways slide, or -1.
+  void lateral_state(std::size_t i, double e, std::size_t k, double& d, double& dp, double& dpp,
+                     double& stopped_speed) const {
+    const std::size_t ik = i * steps + k;
+    const LateralBasis& b = basis(i, k);
+    d = b.d + e * b.de;
+    stopped_speed = -1.0;
+    if (arc_length) {
+      dp = b.d1 + e * b.d1e;
+      dpp = b.d2 + e * b.d2e;
+      return;
     }
+    // d(t): d' from the time derivatives; a (nearly) stopped vehicle has no defined lateral
+    // slope, and by continuity of the sampled profiles it moves along the path.
+    const double d_d = b.d1 + e * b.d1e, d_dd = b.d2 + e * b.d2e;
+    const double inv = inv_s_d[ik];
+    dp = d_d * inv;
+    dpp = (d_dd - dp * s_dd[ik]) * inv * inv;
+    if (inv == 0.0) stopped_speed = std::abs(d_d);
   }
-  return batch;
-}
 
-// Environmental checks over the whole horizon first, then kinematic ones step by step;
-// the first failure is the candidate's reason.
-// The curvature check also measures the candidate as the benchmark's audit will: the cubic
-// spline through its positions at the benchmark's steps (`audit_dt`), so that between steps
-// and at low speed the generator is never more lenient than the audit.
+  // State k of candidate (i, j); false where the conversion is singular (on the reference's
+  // centre of curvature). `d` gets the lateral offset either way.
+  bool convert(std::size_t i, double e, std::size_t k, CartesianState& out, double& d) const {
+    const std::size_t ik = i * steps + k;
+    double dp, dpp, stopped_speed;
+    lateral_state(i, e, k, d, dp, dpp, stopped_speed);
+    if (!frenet_to_cartesian_arc(ref[ik], s_d[ik], s_dd[ik], d, dp, dpp, out)) return false;
+    // |s_d| sqrt((1 - kappa_r d)^2 + d'^2) in general; a stopped car may still slide sideways.
+    if (stopped_speed >= 0.0) out.speed = stopped_speed;
+    return true;
+  }
+
+ protected:
+  void fill(std::vector<TrajectoryState>& out) const override {
+    out.resize(speeds * offsets * steps);
+    TrajectoryState* st = out.data();
+    for (std::size_t i = 0; i < speeds; ++i)
+      for (std::size_t j = 0; j < offsets; ++j)
+        for (std::size_t k = 0; k < steps; ++k, ++st) {
+          CartesianState cart;
+          st->t = times[k];
+          st->s = s[i * steps + k];
+          if (convert(i, end_offsets[j], k, cart, st->d)) {
+            st->position = cart.position;
+            st->heading = cart.heading;
+            st->speed = cart.speed;
+            st->accel = cart.accel;
+            st->kappa = cart.kappa;
+          } else {
+            st->position = ref[i * steps + k].position;  // rejected as Singular at this step
+          }
+        }
+  }
+};
+
+// The curvature check measures a candidate as the benchmark's audit will: the cubic spline
+// through its positions at the benchmark's steps (`audit_dt`), so that between steps and at
+// low speed the generator is never more lenient than the audit. Positions are linear in the
+// end offset (p = u + d_j w), and so are the spline's derivatives: two spline solves per
+// longitudinal profile give every lateral profile's, and the check itself needs neither a
+// square root nor a division (kappa > limit <=> cross^2 > limit^2 |r'|^6).
 struct SplineCheck {
   double audit_dt = 0.1;
   std::size_t audit_steps = 0;
   bool same_grid = true;  // the candidate's states are those positions
-  std::vector<Vec2> points;
-  std::vector<double> scratch;
-};
-
-void check_constraints(Candidate& c, const LongitudinalProfile& lon, const LaneMap& map,
-                       const std::vector<ObstacleBox>& obstacles, const ConstraintSettings& cs, bool check_surface,
-                       SplineCheck& spline) {
-  const int singular_at = c.reject_step;
-  c.reject_step = -1;
-  auto reject = [&](RejectReason r, std::size_t k) {
-    c.reason = r;
-    c.reject_step = static_cast<int>(k);
+  struct Tap {            // audit knot m = (1 - w) state k0 + w state k1, as position_at reads
+    std::size_t k0 = 0, k1 = 0;
+    double w = 0.0;
   };
-  const std::size_t steps = c.states.size();
-  if (cs.environment) {
-    for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-      if (check_surface && !map.on_road_surface(c.states[k].position)) reject(RejectReason::OffRoad, k);
-      for (const ObstacleBox& box : obstacles)
-        if (c.feasible() && box.contains(c.states[k].position)) reject(RejectReason::Obstacle, k);
+  std::vector<Tap> taps;
+  std::vector<Vec2> u, w, step_u, step_w;
+  std::vector<double> cp;
+  // Derivatives at the knots of the spline through u (base) and w (per metre of offset).
+  std::vector<double> dux, duy, mux, muy, dwx, dwy, mwx, mwy;
+  std::size_t profile = SIZE_MAX;  // longitudinal profile they were made for
+
+  void resize(std::size_t steps) {
+    for (auto* v : {&u, &w}) v->resize(audit_steps);
+    for (auto* v : {&step_u, &step_w}) v->resize(steps);
+    for (auto* v : {&cp, &dux, &duy, &mux, &muy, &dwx, &dwy, &mwx, &mwy}) v->resize(audit_steps);
+  }
+
+  void prepare(const PathSampling& ps, std::size_t i) {
+    if (profile == i) return;
+    profile = i;
+    const std::size_t n = audit_steps;
+    for (std::size_t k = 0; k < ps.steps; ++k) {
+      const ReferencePoint& r = ps.ref[i * ps.steps + k];
+      const LateralBasis& b = ps.basis(i, k);
+      const Vec2 normal(-r.sin_heading, r.cos_heading);
+      step_u[k] = r.position + b.d * normal;
+      step_w[k] = b.de * normal;
+    }
+    for (std::size_t m = 0; m < n; ++m) {
+      if (same_grid) {
+        u[m] = step_u[m];
+        w[m] = step_w[m];
+      } else {
+        const Tap& t = taps[m];
+        u[m] = step_u[t.k0] + t.w * (step_u[t.k1] - step_u[t.k0]);
+        w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
+      }
+    }
+    spline_second_derivatives(u.data(), n, mux.data(), muy.data(), cp.data());
+    spline_second_derivatives(w.data(), n, mwx.data(), mwy.data(), cp.data());
+    for (std::size_t m = 0; m < n; ++m) {
+      const Vec2 du = spline_first_derivative(u.data(), mux.data(), muy.data(), n, m);
+      const Vec2 dw = spline_first_derivative(w.data(), mwx.data(), mwy.data(), n, m);
+      dux[m] = du.x(), duy[m] = du.y(), dwx[m] = dw.x(), dwy[m] = dw.y();
     }
   }
-  for (std::size_t k = 0; k < steps && c.feasible(); ++k) {
-    const TrajectoryState& st = c.states[k];
-    if (static_cast<int>(k) == singular_at) reject(RejectReason::Singular, k);
-    else if (lon.s_d[k] < -kReverseSpeed) reject(RejectReason::Reverse, k);
-    else if (st.speed > cs.max_speed) reject(RejectReason::Speed, k);
-    else if (std::abs(st.accel) > cs.max_accel) reject(RejectReason::Acceleration, k);
-    else if (std::abs(st.kappa) > cs.max_curvature) reject(RejectReason::Curvature, k);
+
+  // The first knot whose curvature exceeds the limit for end offset e, or -1.
+  int first_over(double e, double limit) const {
+    const double limit2 = limit * limit;
+    for (std::size_t m = 0; m < audit_steps; ++m) {
+      const double dx = dux[m] + e * dwx[m], dy = duy[m] + e * dwy[m];
+      const double mx = mux[m] + e * mwx[m], my = muy[m] + e * mwy[m];
+      const double speed2 = dx * dx + dy * dy;
+      if (speed2 < kSplineMinSpeed2) continue;
+      const double cross = dx * my - dy * mx;
+      if (cross * cross > limit2 * speed2 * speed2 * speed2) return static_cast<int>(m);
+    }
+    return -1;
   }
-  if (!c.feasible() || spline.audit_steps < 3) return;
-  const std::size_t n = spline.audit_steps;
-  const Vec2* points = spline.points.data();
-  if (spline.same_grid) {
-    for (std::size_t k = 0; k < n; ++k) spline.points[k] = c.states[k].position;
-  } else {
-    for (std::size_t k = 0; k < n; ++k) spline.points[k] = position_at(c, spline.audit_dt * static_cast<double>(k + 1));
-  }
-  double* kappa = spline.scratch.data() + 3 * n;
-  spline_curvature(points, n, kappa, spline.scratch.data());
-  std::size_t knot = 0;
-  while (knot < n && !(kappa[knot] > cs.max_curvature)) ++knot;
-  if (knot < n) {
-    // Reported at the candidate's own step nearest to the first knot over the limit.
-    const double t = spline.audit_dt * static_cast<double>(knot + 1);
-    std::size_t k = 0;
-    while (k + 1 < steps && c.states[k].t < t - 1e-9) ++k;
-    reject(RejectReason::Curvature, k);
-  }
-}
+};
 
 // What every path of one sample shares.
 struct SampleContext {
@@ -255,19 +271,63 @@ struct SampleContext {
   const ConstraintSettings& cs;
   const LaneMap& map;
   double horizon = 3.0;
+  bool check_surface = true;
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
-  LongitudinalProfile lon;
 };
+
+// Every check of candidate (i, j), step by step with early exit; see RejectReason.
+void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+  const ConstraintSettings& cs = ctx.cs;
+  const double e = ps.end_offsets[c.offset_index];
+  auto reject = [&](RejectReason r, std::size_t k) {
+    c.reason = r;
+    c.reject_step = static_cast<int>(k);
+  };
+  const FrenetLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
+  for (std::size_t k = 0; k < ps.steps; ++k) {
+    const std::size_t ik = i * ps.steps + k;
+    const ReferencePoint& r = ps.ref[ik];
+    double d, dp, dpp, stopped_speed;
+    ps.lateral_state(i, e, k, d, dp, dpp, stopped_speed);
+    // As the states are made (frenet_to_cartesian_arc; a singular one keeps the reference's).
+    const bool singular = !(1.0 - r.kappa * d > 1e-6);
+    const Vec2 p = singular ? r.position : Vec2(r.position + d * Vec2(-r.sin_heading, r.cos_heading));
+    if (cs.environment) {
+      if (ctx.check_surface && !ctx.map.on_road_surface(p)) return reject(RejectReason::OffRoad, k);
+      for (const ObstacleBox& box : ctx.obstacles)
+        if (box.contains(p)) return reject(RejectReason::Obstacle, k);
+    }
+    if (singular) return reject(RejectReason::Singular, k);
+    if (ps.s_d[ik] < -kReverseSpeed) return reject(RejectReason::Reverse, k);
+    switch (limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed)) {
+      case FrenetLimits::Pass: break;
+      case FrenetLimits::Singular: return reject(RejectReason::Singular, k);
+      case FrenetLimits::Speed: return reject(RejectReason::Speed, k);
+      case FrenetLimits::Accel: return reject(RejectReason::Acceleration, k);
+      case FrenetLimits::Curvature: return reject(RejectReason::Curvature, k);
+    }
+  }
+  SplineCheck& spline = ctx.spline;
+  if (spline.audit_steps < 3) return;
+  spline.prepare(ps, i);
+  const int knot = spline.first_over(e, cs.max_curvature);
+  if (knot < 0) return;
+  // Reported at the candidate's own step nearest to the first knot over the limit.
+  const double t = spline.audit_dt * static_cast<double>(knot + 1);
+  std::size_t k = 0;
+  while (k + 1 < ps.steps && ps.times[k] < t - 1e-9) ++k;
+  reject(RejectReason::Curvature, k);
+}
 
 // Samples and checks every candidate on one path; appends the path, its summary and its
 // candidates to `out`.
 void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   const SamplingSettings& sp = ctx.sp;
   const double T = ctx.horizon;
-  const ReferencePath& ref = path.reference;
-  const PathProjection foot = ref.project(out.state.position);
+  const ReferencePath& reference = path.reference;
+  const PathProjection foot = reference.project(out.state.position);
   FrenetState f0;
   const CartesianState c0{out.state.position, out.state.heading, out.state.speed, 0.0, 0.0};
   PathSummary summary{path.lanes, path.root, path.origin, false, foot.s, 0, 0};
@@ -280,49 +340,63 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   f0.s = foot.s;
   const bool arc_length = f0.s_d < sp.low_speed;
   summary.arc_length_lateral = arc_length;
-  LateralStart start;
-  start.d0 = f0.d;
-  start.d0_t = f0.d_d;
+  const double d0 = f0.d;
   // dd/ds from the heading relative to the path, defined even for a car standing still.
-  start.d0_s = (1.0 - foot.reference.kappa * f0.d) * std::tan(wrap_angle(out.state.heading - foot.reference.heading));
+  const double d0_s = (1.0 - foot.reference.kappa * f0.d) * std::tan(wrap_angle(out.state.heading - foot.reference.heading));
 
-  std::vector<LateralProfile> lateral;
-  for (double dj : end_offsets(f0.d, sp)) {
-    LateralProfile lp{dj, {}, {}, {}};
-    if (!arc_length) {
-      // Quintic in time from [d0, d0', 0] to [d_j, 0, 0].
-      const QuinticPolynomial q = quintic_from_boundary(start.d0, start.d0_t, 0.0, dj, 0.0, 0.0, T);
-      for (double t : ctx.times) {
-        lp.d.push_back(q.value(t));
-        lp.d_d.push_back(q.d1(t));
-        lp.d_dd.push_back(q.d2(t));
-      }
-    }
-    lateral.push_back(std::move(lp));
-  }
   // Longitudinal profiles: quartic from [s0, s0', 0] to [v_i, 0].
   const double v_lo = std::max(0.0, f0.s_d - sp.speed_span * T);
   const double v_hi = std::max(v_lo, std::min(sp.speed_cap, f0.s_d + sp.speed_span * T));
-  const std::vector<double> speeds = linspace(v_lo, v_hi, sp.speed_count);
-  const std::size_t path_index = out.paths.size();
-  LongitudinalProfile& lon = ctx.lon;  // reused: its buffers keep their capacity
-  for (std::size_t i = 0; i < speeds.size(); ++i) {
-    const QuarticPolynomial q = quartic_from_boundary(f0.s, f0.s_d, 0.0, speeds[i], 0.0, T);
-    lon.end_speed = speeds[i];
-    lon.s0 = f0.s;
-    lon.s.clear();
-    lon.s_d.clear();
-    lon.s_dd.clear();
-    lon.ref.clear();
-    for (double t : ctx.times) {
-      lon.s.push_back(q.value(t));
-      lon.s_d.push_back(q.d1(t));
-      lon.s_dd.push_back(q.d2(t));
-      lon.ref.push_back(ref.at(lon.s.back()));
+  const std::size_t steps = ctx.times.size();
+  auto ps = std::make_shared<PathSampling>(steps, sp.speed_count, sp.offset_count, arc_length);
+  ps->times = ctx.times;
+  ps->end_speeds = linspace(v_lo, v_hi, sp.speed_count);
+  ps->end_offsets = end_offsets(f0.d, sp);
+  if (!arc_length) {
+    // Quintics in time from [d0, d0', 0] to [d_j, 0, 0].
+    const QuinticPolynomial base = quintic_from_boundary(d0, f0.d_d, 0.0, 0.0, 0.0, 0.0, T);
+    const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, T);
+    for (std::size_t k = 0; k < steps; ++k) {
+      const double t = ctx.times[k];
+      ps->lateral[k] = {base.value(t), base.d1(t), base.d2(t), unit.value(t), unit.d1(t), unit.d2(t)};
     }
-    std::vector<Candidate> batch = combine(lon, lateral, start, arc_length, ctx.times, path_index, i);
-    for (Candidate& c : batch) {
-      check_constraints(c, lon, ctx.map, ctx.obstacles, ctx.cs, out.road_surface_checked, ctx.spline);
+  }
+  for (std::size_t i = 0; i < sp.speed_count; ++i) {
+    const QuarticPolynomial q = quartic_from_boundary(f0.s, f0.s_d, 0.0, ps->end_speeds[i], 0.0, T);
+    for (std::size_t k = 0; k < steps; ++k) {
+      const double t = ctx.times[k];
+      const std::size_t ik = i * steps + k;
+      ps->s[ik] = q.value(t);
+      ps->s_d[ik] = q.d1(t);
+      ps->s_dd[ik] = q.d2(t);
+      ps->inv_s_d[ik] = std::abs(ps->s_d[ik]) > 1e-6 ? 1.0 / ps->s_d[ik] : 0.0;
+      ps->ref[ik] = reference.at(ps->s[ik]);
+    }
+    if (arc_length) {
+      // d(s): quintic from [d0, d0', 0] to [d_j, 0, 0] over the distance this profile drives.
+      const double travel = std::max(ps->s[i * steps + steps - 1] - f0.s, 1e-3);
+      const QuinticPolynomial base = quintic_from_boundary(d0, d0_s, 0.0, 0.0, 0.0, 0.0, travel);
+      const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, travel);
+      for (std::size_t k = 0; k < steps; ++k) {
+        const double u = std::clamp(ps->s[i * steps + k] - f0.s, 0.0, travel);
+        ps->lateral[i * steps + k] = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};
+      }
+    }
+  }
+
+  const std::size_t path_index = out.paths.size();
+  ctx.spline.profile = SIZE_MAX;
+  const std::shared_ptr<const StateBlock> block = ps;
+  for (std::size_t i = 0; i < sp.speed_count; ++i) {
+    for (std::size_t j = 0; j < sp.offset_count; ++j) {
+      Candidate c;
+      c.path = path_index;
+      c.speed_index = i;
+      c.offset_index = j;
+      c.end_speed = ps->end_speeds[i];
+      c.end_offset = ps->end_offsets[j];
+      check_candidate(c, *ps, i, ctx);
+      c.states = CandidateStates(block, i * sp.offset_count + j, steps);
       if (c.feasible()) {
         ++summary.feasible;
         out.feasible.push_back(std::move(c));
@@ -371,18 +445,34 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, {}, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);
   for (std::size_t k = 0; k < steps; ++k) ctx.times[k] = sp.dt * static_cast<double>(k + 1);
   if (cs.environment) ctx.obstacles = static_obstacles(scene, sample, cs);
   out.road_surface_checked = cs.environment && scene.map->on_road_surface(out.state.position);
-  ctx.spline.audit_dt = scene.dt;
-  ctx.spline.audit_steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / scene.dt)));
-  ctx.spline.same_grid = std::abs(scene.dt - sp.dt) < 1e-9 && ctx.spline.audit_steps == steps;
-  ctx.spline.points.resize(ctx.spline.audit_steps);
-  ctx.spline.scratch.resize(4 * ctx.spline.audit_steps);
+  ctx.check_surface = out.road_surface_checked;
+  SplineCheck& spline = ctx.spline;
+  spline.audit_dt = scene.dt;
+  spline.audit_steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / scene.dt)));
+  spline.same_grid = std::abs(scene.dt - sp.dt) < 1e-9 && spline.audit_steps == steps;
+  spline.resize(steps);
+  // The audit grid read off the candidate's states as position_at (coverage.h) reads them.
+  spline.taps.resize(spline.audit_steps);
+  for (std::size_t m = 0; m < spline.audit_steps; ++m) {
+    const double t = spline.audit_dt * static_cast<double>(m + 1);
+    SplineCheck::Tap& tap = spline.taps[m];
+    if (steps < 2 || t <= ctx.times.front()) continue;
+    if (t >= ctx.times.back()) {
+      tap.k0 = tap.k1 = steps - 1;
+      continue;
+    }
+    const double dt = ctx.times[1] - ctx.times[0];
+    tap.k0 = std::min(steps - 2, static_cast<std::size_t>((t - ctx.times.front()) / dt));
+    tap.k1 = tap.k0 + 1;
+    tap.w = (t - ctx.times[tap.k0]) / (ctx.times[tap.k1] - ctx.times[tap.k0]);
+  }
 
   const std::size_t per_path = sp.speed_count * sp.offset_count;
   out.feasible.reserve(per_path * (search.paths.size() + 1));

@@ -9,6 +9,8 @@
 #include "scene/scene.h"
 
 #include <array>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,7 +50,9 @@ struct ConstraintSettings {
   static ConstraintSettings from(const ParamSet& params);
 };
 
-// The checks in the order they run; a candidate records the first one it fails.
+// The checks, step by step from t0 + dt: a candidate records the first step where one fails
+// and, at that step, the first in this order; the spline curvature of the whole trajectory
+// (the benchmark's audit) runs last, on candidates every step of which passes.
 enum class RejectReason { None, OffRoad, Obstacle, Singular, Reverse, Speed, Acceleration, Curvature };
 constexpr std::array<RejectReason, 7> kRejectReasons = {
     RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
@@ -65,13 +69,59 @@ struct TrajectoryState {
   double s = 0.0, d = 0.0;  // Frenet coordinates on its reference path
 };
 
+// Where a path's candidates keep their states: made for all of them together, the first
+// time any is read (thread-safe), from the profiles they were sampled from. The checks read
+// only positions, speed, acceleration and curvature, so a set whose states nobody reads
+// (a coverage run, a count) never pays for the rest.
+class StateBlock {
+ public:
+  explicit StateBlock(std::size_t steps) : steps_(steps) {}
+  virtual ~StateBlock() = default;
+  StateBlock(const StateBlock&) = delete;
+  StateBlock& operator=(const StateBlock&) = delete;
+  const TrajectoryState* candidate(std::size_t index) const {
+    std::call_once(once_, [this] { fill(states_); });
+    return states_.data() + index * steps_;
+  }
+
+ protected:
+  // Writes every candidate's states, candidate `index` at [index * steps, (index + 1) * steps).
+  virtual void fill(std::vector<TrajectoryState>& out) const = 0;
+
+ private:
+  std::size_t steps_;
+  mutable std::once_flag once_;
+  mutable std::vector<TrajectoryState> states_;
+};
+
+// A candidate's states at t = dt, 2 dt, ..., T_F, read-only, used like a vector. Copies
+// share the block, so a candidate copied out of its set keeps its states.
+class CandidateStates {
+ public:
+  CandidateStates() = default;
+  CandidateStates(std::shared_ptr<const StateBlock> block, std::size_t index, std::size_t steps)
+      : block_(std::move(block)), index_(index), steps_(steps) {}
+  std::size_t size() const { return steps_; }
+  bool empty() const { return steps_ == 0; }
+  const TrajectoryState* data() const { return block_ ? block_->candidate(index_) : nullptr; }
+  const TrajectoryState* begin() const { return data(); }
+  const TrajectoryState* end() const { return data() + steps_; }
+  const TrajectoryState& operator[](std::size_t k) const { return data()[k]; }
+  const TrajectoryState& front() const { return data()[0]; }
+  const TrajectoryState& back() const { return data()[steps_ - 1]; }
+
+ private:
+  std::shared_ptr<const StateBlock> block_;
+  std::size_t index_ = 0, steps_ = 0;
+};
+
 struct Candidate {
   std::size_t path = 0;        // index into CandidateSet::paths
   std::size_t speed_index = 0; // which longitudinal profile
   std::size_t offset_index = 0;
   double end_speed = 0.0;      // v_i, m/s
   double end_offset = 0.0;     // d_j, m
-  std::vector<TrajectoryState> states;  // t = dt, 2 dt, ..., T_F
+  CandidateStates states;      // t = dt, 2 dt, ..., T_F
   RejectReason reason = RejectReason::None;
   int reject_step = -1;        // index into states of the first failing step
   bool feasible() const { return reason == RejectReason::None; }

@@ -84,11 +84,27 @@ MissDiagnosis diagnose_miss(const CandidateSet& set, const Scene& scene, const P
   }
   bool held = false;
   out.nearest_path_offset = 1e300;
-  for (const LanePath& path : set.references) {
-    const double d = std::abs(path.reference.project(gt_end).d);
-    out.nearest_path_offset = std::min(out.nearest_path_offset, d);
+  for (std::size_t i = 0; i < set.references.size(); ++i) {
+    const PathProjection foot = set.references[i].reference.project(gt_end);
+    const double d = std::abs(foot.d);
+    if (d < out.nearest_path_offset) {
+      out.nearest_path_offset = d;
+      out.nearest_path = i;
+      out.truth_travel = foot.s - set.paths[i].target_s;
+      out.truth_offset = foot.d;
+    }
     held = held || d <= 0.5 * sampling.lane_width + miss_threshold;
   }
+  out.sampled_travel_min = 1e300;
+  out.sampled_travel_max = -1e300;
+  for (const auto* group : {&set.feasible, &set.rejected})
+    for (const Candidate& c : *group)
+      if (c.path == out.nearest_path && !c.states.empty()) {
+        const double travel = c.states.back().s - set.paths[c.path].target_s;
+        out.sampled_travel_min = std::min(out.sampled_travel_min, travel);
+        out.sampled_travel_max = std::max(out.sampled_travel_max, travel);
+      }
+  if (out.sampled_travel_min > out.sampled_travel_max) out.sampled_travel_min = out.sampled_travel_max = 0.0;
   if (!held) {
     out.stage = MissStage::NoPath;
     return out;

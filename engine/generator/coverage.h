@@ -41,6 +41,12 @@ struct MissDiagnosis {
   std::size_t reaching = 0;                  // candidates ending within the threshold
   std::array<std::size_t, kRejectReasons.size() + 1> reaching_by_reason{};
   double nearest_path_offset = 0.0;  // |d| of the truth's endpoint on the nearest path, m
+  // On that path (index into CandidateSet::paths): how far along it the truth ends, from the
+  // target's foot point, and the range the sampled profiles cover, so a profile miss says
+  // whether the truth stopped sooner, went further or turned off the sampled band.
+  std::size_t nearest_path = 0;
+  double truth_travel = 0.0, truth_offset = 0.0;
+  double sampled_travel_min = 0.0, sampled_travel_max = 0.0;
 };
 
 MissDiagnosis diagnose_miss(const CandidateSet& set, const Scene& scene, const PredictionSample& sample,

@@ -24,64 +24,65 @@ std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSa
   return boxes;
 }
 
-void spline_curvature(const Vec2* p, std::size_t n, double* kappa, double* scratch) {
-  for (std::size_t i = 0; i < n; ++i) kappa[i] = 0.0;
-  if (n < 3) return;
-  double* mx = scratch;
-  double* my = scratch + n;
-  double* cp = scratch + 2 * n;  // Thomas algorithm: modified upper diagonal
+void spline_second_derivatives(const Vec2* p, std::size_t n, double* mx, double* my, double* cp) {
+  if (n < 3) {
+    for (std::size_t i = 0; i < n; ++i) mx[i] = my[i] = 0.0;
+    return;
+  }
   auto rx = [&](std::size_t i) { return 6.0 * (p[i + 1].x() - 2.0 * p[i].x() + p[i - 1].x()); };
   auto ry = [&](std::size_t i) { return 6.0 * (p[i + 1].y() - 2.0 * p[i].y() + p[i - 1].y()); };
   if (n == 3) {
     // One parabola through the three points: equal second derivatives.
     mx[0] = mx[1] = mx[2] = rx(1) / 6.0;
     my[0] = my[1] = my[2] = ry(1) / 6.0;
-  } else {
-    mx[1] = rx(1) / 6.0;
-    my[1] = ry(1) / 6.0;
-    mx[n - 2] = rx(n - 2) / 6.0;
-    my[n - 2] = ry(n - 2) / 6.0;
-    // Rows 2 .. n-3: M_{i-1} + 4 M_i + M_{i+1} = r_i with M_1 and M_{n-2} known.
-    if (n > 4) {
-      const std::size_t lo = 2, hi = n - 3;
-      for (std::size_t i = lo; i <= hi; ++i) {
-        double bx = rx(i), by = ry(i);
-        if (i == lo) bx -= mx[1], by -= my[1];
-        if (i == hi) bx -= mx[n - 2], by -= my[n - 2];
-        const double up = i == hi ? 0.0 : 1.0;
-        if (i == lo) {
-          cp[i] = up / 4.0;
-          mx[i] = bx / 4.0;
-          my[i] = by / 4.0;
-        } else {
-          const double denom = 4.0 - cp[i - 1];
-          cp[i] = up / denom;
-          mx[i] = (bx - mx[i - 1]) / denom;
-          my[i] = (by - my[i - 1]) / denom;
-        }
-      }
-      for (std::size_t i = hi; i-- > lo;) {
-        mx[i] -= cp[i] * mx[i + 1];
-        my[i] -= cp[i] * my[i + 1];
-      }
-    }
-    mx[0] = 2.0 * mx[1] - mx[2];
-    my[0] = 2.0 * my[1] - my[2];
-    mx[n - 1] = 2.0 * mx[n - 2] - mx[n - 3];
-    my[n - 1] = 2.0 * my[n - 2] - my[n - 3];
+    return;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    double dx, dy;
-    if (i + 1 < n) {
-      dx = p[i + 1].x() - p[i].x() - (2.0 * mx[i] + mx[i + 1]) / 6.0;
-      dy = p[i + 1].y() - p[i].y() - (2.0 * my[i] + my[i + 1]) / 6.0;
-    } else {
-      dx = p[i].x() - p[i - 1].x() + (mx[i - 1] + 2.0 * mx[i]) / 6.0;
-      dy = p[i].y() - p[i - 1].y() + (my[i - 1] + 2.0 * my[i]) / 6.0;
+  mx[1] = rx(1) / 6.0;
+  my[1] = ry(1) / 6.0;
+  mx[n - 2] = rx(n - 2) / 6.0;
+  my[n - 2] = ry(n - 2) / 6.0;
+  // Rows 2 .. n-3: M_{i-1} + 4 M_i + M_{i+1} = r_i with M_1 and M_{n-2} known (Thomas
+  // algorithm, cp the modified upper diagonal).
+  if (n > 4) {
+    const std::size_t lo = 2, hi = n - 3;
+    for (std::size_t i = lo; i <= hi; ++i) {
+      double bx = rx(i), by = ry(i);
+      if (i == lo) bx -= mx[1], by -= my[1];
+      if (i == hi) bx -= mx[n - 2], by -= my[n - 2];
+      const double up = i == hi ? 0.0 : 1.0;
+      if (i == lo) {
+        cp[i] = up / 4.0;
+        mx[i] = bx / 4.0;
+        my[i] = by / 4.0;
+      } else {
+        const double denom = 4.0 - cp[i - 1];
+        cp[i] = up / denom;
+        mx[i] = (bx - mx[i - 1]) / denom;
+        my[i] = (by - my[i - 1]) / denom;
+      }
     }
-    const double speed2 = dx * dx + dy * dy;
-    if (speed2 < 1e-6) continue;
-    kappa[i] = std::abs(dx * my[i] - dy * mx[i]) / (speed2 * std::sqrt(speed2));
+    for (std::size_t i = hi; i-- > lo;) {
+      mx[i] -= cp[i] * mx[i + 1];
+      my[i] -= cp[i] * my[i + 1];
+    }
+  }
+  mx[0] = 2.0 * mx[1] - mx[2];
+  my[0] = 2.0 * my[1] - my[2];
+  mx[n - 1] = 2.0 * mx[n - 2] - mx[n - 3];
+  my[n - 1] = 2.0 * my[n - 2] - my[n - 3];
+}
+
+void spline_curvature(const Vec2* p, std::size_t n, double* kappa, double* scratch) {
+  for (std::size_t i = 0; i < n; ++i) kappa[i] = 0.0;
+  if (n < 3) return;
+  double* mx = scratch;
+  double* my = scratch + n;
+  spline_second_derivatives(p, n, mx, my, scratch + 2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 d = spline_first_derivative(p, mx, my, n, i);
+    const double speed2 = d.squaredNorm();
+    if (speed2 < kSplineMinSpeed2) continue;
+    kappa[i] = std::abs(d.x() * my[i] - d.y() * mx[i]) / (speed2 * std::sqrt(speed2));
   }
 }
 

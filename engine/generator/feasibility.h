@@ -36,6 +36,21 @@ std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSa
 // `kappa`; `scratch` must hold 3 n doubles.
 void spline_curvature(const Vec2* points, std::size_t n, double* kappa, double* scratch);
 
+// The pieces of that computation, for checks that combine splines: the spline is linear in
+// its points, so the derivatives of a weighted sum of point sets are the same sum of theirs.
+// Second derivatives (mx, my) at the n knots; `cp` is scratch for n doubles.
+void spline_second_derivatives(const Vec2* points, std::size_t n, double* mx, double* my, double* cp);
+// Squared first derivative below which a knot has no defined curvature (1e-3 per step).
+constexpr double kSplineMinSpeed2 = 1e-6;
+// First derivative at knot i from the points and the second derivatives.
+inline Vec2 spline_first_derivative(const Vec2* p, const double* mx, const double* my, std::size_t n, std::size_t i) {
+  if (i + 1 < n)
+    return {p[i + 1].x() - p[i].x() - (2.0 * mx[i] + mx[i + 1]) / 6.0,
+            p[i + 1].y() - p[i].y() - (2.0 * my[i] + my[i + 1]) / 6.0};
+  return {p[i].x() - p[i - 1].x() + (mx[i - 1] + 2.0 * mx[i]) / 6.0,
+          p[i].y() - p[i - 1].y() + (my[i - 1] + 2.0 * my[i]) / 6.0};
+}
+
 // The largest of those, with its knot (-1 if none is defined); `scratch` holds 4 n doubles.
 struct SplineCurvatureMax {
   double kappa = 0.0;

@@ -46,27 +46,60 @@ bool cartesian_to_frenet(const ReferencePoint& ref, const CartesianState& state,
 // The same conversion from the lateral offset as a function of arc length: d, its slope
 // d' = dd/ds and its bend d'' = d^2d/ds^2 (Werling et al. 2010 at low speed). Heading and
 // curvature then depend on the path alone, so a vanishing speed cannot blow them up.
+// With hyp = sqrt((1 - kappa_r d)^2 + d'^2) and A = d'' (1 - kappa_r d) + (kappa_r d)' d':
+//   kappa = (A / hyp^2 + kappa_r) / hyp,   delta' = A / hyp^2,
+//   accel = s_dd hyp + s_d^2 (d' delta' - (kappa_r d)') hyp / (1 - kappa_r d),
+//   heading = theta_r + atan(d' / (1 - kappa_r d)),   speed = |s_d| hyp.
+// (The textbook form through cos delta = (1 - kappa_r d) / hyp and tan delta, rearranged so
+// that a conversion costs one square root and two divisions; the constraint checks use the
+// squared forms and need one division, see FrenetLimits.)
+// WithHeading = false leaves out.heading alone: no check reads it, and its atan costs a
+// third of a conversion.
+template <bool WithHeading = true>
 inline bool frenet_to_cartesian_arc(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp,
                                     double dpp, CartesianState& out) {
   const double one_minus = 1.0 - ref.kappa * d;
   if (!(one_minus > 1e-6)) return false;
-  const double cos_r = ref.cos_heading, sin_r = ref.sin_heading;
-  // delta = atan2(d', 1 - kappa_r d) with one_minus > 0, so cos and tan follow without trig.
-  const double hyp = std::sqrt(one_minus * one_minus + dp * dp);
-  const double cos_delta = one_minus / hyp;
-  const double tan_delta = dp / one_minus;
-  const double delta = fast_atan(tan_delta);
   const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
+  const double hyp2 = one_minus * one_minus + dp * dp;
+  const double hyp = std::sqrt(hyp2);
+  const double inv_hyp = 1.0 / hyp;
+  const double inv_one_minus = 1.0 / one_minus;
+  const double delta_prime = (dpp * one_minus + kappa_r_d_prime * dp) * inv_hyp * inv_hyp;
 
-  out.position = ref.position + d * Vec2(-sin_r, cos_r);
-  out.heading = wrap_angle(ref.heading + delta);
-  out.kappa = (((dpp + kappa_r_d_prime * tan_delta) * cos_delta * cos_delta) / one_minus + ref.kappa) *
-              cos_delta / one_minus;
+  out.position = ref.position + d * Vec2(-ref.sin_heading, ref.cos_heading);
+  if constexpr (WithHeading) out.heading = wrap_angle(ref.heading + fast_atan(dp * inv_one_minus));
+  out.kappa = (delta_prime + ref.kappa) * inv_hyp;
   out.speed = std::abs(s_d) * hyp;
-  const double delta_prime = one_minus / cos_delta * out.kappa - ref.kappa;
-  out.accel = s_dd * one_minus / cos_delta + s_d * s_d / cos_delta * (dp * delta_prime - kappa_r_d_prime);
+  out.accel = s_dd * hyp + s_d * s_d * (dp * delta_prime - kappa_r_d_prime) * hyp * inv_one_minus;
   return true;
 }
+
+// The kinematic checks on one Frenet state without computing the state: speed, |accel| and
+// |kappa| against their limits in squared form (both sides positive), one division in all.
+// Mathematically the comparisons of frenet_to_cartesian_arc's values with the limits.
+struct FrenetLimits {
+  double speed2, accel2, kappa2;  // squared limits
+
+  enum Result { Pass, Singular, Speed, Accel, Curvature };
+  // `stopped_speed` >= 0 replaces the speed where s_d vanishes (a stopped car sliding sideways).
+  Result check(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp, double dpp,
+               double stopped_speed) const {
+    const double one_minus = 1.0 - ref.kappa * d;
+    if (!(one_minus > 1e-6)) return Singular;
+    const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
+    const double hyp2 = one_minus * one_minus + dp * dp;
+    const double speed_sq = stopped_speed >= 0.0 ? stopped_speed * stopped_speed : s_d * s_d * hyp2;
+    if (speed_sq > speed2) return Speed;
+    const double delta_prime = (dpp * one_minus + kappa_r_d_prime * dp) / hyp2;
+    // accel * (1 - kappa_r d) / hyp
+    const double scaled = s_dd * one_minus + s_d * s_d * (dp * delta_prime - kappa_r_d_prime);
+    if (scaled * scaled * hyp2 > accel2 * one_minus * one_minus) return Accel;
+    const double bend = delta_prime + ref.kappa;  // kappa * hyp
+    if (bend * bend > kappa2 * hyp2) return Curvature;
+    return Pass;
+  }
+};
 
 inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st, CartesianState& out) {
   // d' from time derivatives; a (nearly) stopped vehicle has no defined lateral slope, and

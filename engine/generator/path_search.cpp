@@ -132,17 +132,25 @@ double mean_distance_to(const Polyline& line, const std::vector<Vec2>& points) {
   return total / static_cast<double>(points.size());
 }
 
-// Mean distance between two references over the stretch ahead of the target.
-double ahead_distance(const LanePath& a, const LanePath& b, double forward_m) {
+// Whether two references coincide ahead of the target: their mean distance over the
+// stretch ahead (sampled every 2 m along `a`) stays below `duplicate_m`. Stops as soon as
+// the sum can no longer stay below it, and projects each sample near the previous foot.
+bool coincide_ahead(const LanePath& a, const LanePath& b, double forward_m, double duplicate_m) {
   const double length = std::min(a.reference.length() - a.target_s, forward_m);
-  if (length <= 0.0) return 0.0;
+  if (length <= 0.0) return 0.0 < duplicate_m;
+  constexpr double kStep = 2.0;
+  const double samples = std::floor(length / kStep) + 1.0;
+  const double budget = duplicate_m * samples;
   double total = 0.0;
-  int n = 0;
-  for (double ds = 0.0; ds <= length; ds += 2.0, ++n) {
+  double hint = b.target_s;
+  for (double ds = 0.0; ds <= length; ds += kStep) {
     const Vec2 p = a.reference.at(a.target_s + ds).position;
-    total += std::abs(b.reference.project(p).d);
+    const PathProjection foot = b.reference.project_near(p, hint);
+    hint = foot.s;
+    total += std::abs(foot.d);
+    if (total >= budget) return false;
   }
-  return total / n;
+  return total / samples < duplicate_m;
 }
 
 }  // namespace
@@ -235,7 +243,7 @@ PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double h
   for (auto& c : candidates) {
     bool duplicate = false;
     for (const auto& kept : result.paths) {
-      if (ahead_distance(c, kept, settings.forward_m) < settings.duplicate_m) {
+      if (coincide_ahead(c, kept, settings.forward_m, settings.duplicate_m)) {
         duplicate = true;
         break;
       }

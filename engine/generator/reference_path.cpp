@@ -31,11 +31,11 @@ struct CubicSpline {
     }
   }
 
-  // Value and first three derivatives at u.
-  std::array<double, 4> eval(double u) const {
+  // Value and first three derivatives at u; `i` is the knot interval of the previous call
+  // (0 to start), so increasing u walks the knots instead of searching them.
+  std::array<double, 4> eval(double u, std::size_t& i) const {
     const std::size_t n = t.size();
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), u) - t.begin());
-    i = std::clamp<std::size_t>(i, 1, n - 1) - 1;
+    while (i + 2 < n && t[i + 1] < u) ++i;
     const double h = t[i + 1] - t[i];
     const double a = (t[i + 1] - u) / h, b = (u - t[i]) / h;
     const double v = a * y[i] + b * y[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0;
@@ -91,9 +91,12 @@ ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, 
   const std::size_t n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(chord / spacing)) + 1);
   double s = 0.0;
   Vec2 prev = Vec2::Zero();
+  std::size_t knot_x = 0, knot_y = 0;
+  double prev_cos = 1.0, prev_sin = 0.0, heading = 0.0;
+  path.stations_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double u = chord * static_cast<double>(i) / static_cast<double>(n - 1);
-    const auto X = sx.eval(u), Y = sy.eval(u);
+    const auto X = sx.eval(u, knot_x), Y = sy.eval(u, knot_y);
     const Vec2 p(X[0], Y[0]);
     if (i > 0) s += (p - prev).norm();
     prev = p;
@@ -103,9 +106,23 @@ ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, 
     ReferencePoint rp;
     rp.s = s;
     rp.position = p;
-    rp.heading = std::atan2(Y[1], X[1]);
     rp.cos_heading = X[1] / speed;
     rp.sin_heading = Y[1] / speed;
+    // The heading turns little between stations: the previous one plus the turn between the
+    // two tangents, whose atan is a short series (|x| < 0.05: error < x^9 / 9 = 2e-13);
+    // atan2 itself at the first station and across sharper turns.
+    const double turn_sin = prev_cos * rp.sin_heading - prev_sin * rp.cos_heading;
+    const double turn_cos = prev_cos * rp.cos_heading + prev_sin * rp.sin_heading;
+    const double x = turn_cos > 0.0 ? turn_sin / turn_cos : 1.0;
+    if (i == 0 || std::abs(x) >= 0.05) {
+      heading = std::atan2(Y[1], X[1]);
+    } else {
+      const double x2 = x * x;
+      heading = wrap_angle(heading + x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0)))));
+    }
+    prev_cos = rp.cos_heading;
+    prev_sin = rp.sin_heading;
+    rp.heading = heading;
     rp.kappa = cross / (speed2 * speed);
     // d kappa / du of kappa = cross / |r'|^3, divided by |r'| to get d / ds.
     const double dcross = X[1] * Y[3] - Y[1] * X[3];
@@ -122,7 +139,7 @@ ReferencePoint ReferencePath::at(double s) const {
   auto straight = [](const ReferencePoint& end, double ds) {
     ReferencePoint r = end;
     r.s = end.s + ds;
-    r.position += ds * Vec2(std::cos(end.heading), std::sin(end.heading));
+    r.position += ds * Vec2(end.cos_heading, end.sin_heading);
     r.kappa = 0.0;
     r.dkappa = 0.0;
     return r;
@@ -139,11 +156,19 @@ ReferencePoint ReferencePath::at(double s) const {
   ReferencePoint r;
   r.s = s;
   r.position = a.position + u * (b.position - a.position);
-  r.heading = a.heading + u * wrap_angle(b.heading - a.heading);
+  const double turn = u * wrap_angle(b.heading - a.heading);
+  r.heading = a.heading + turn;
   r.kappa = a.kappa + u * (b.kappa - a.kappa);
   r.dkappa = a.dkappa + u * (b.dkappa - a.dkappa);
-  r.cos_heading = std::cos(r.heading);
-  r.sin_heading = std::sin(r.heading);
+  // cos and sin of the heading: station a's rotated by the small turn between stations
+  // (|turn| <= kappa * spacing), by its Taylor series, exact to 1e-9 even at a turn of
+  // 0.25 rad and to rounding at the usual 0.01 rad; every candidate state needs one, and
+  // libm's sincos costs as much as the rest of the lookup.
+  const double t2 = turn * turn;
+  const double c = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0)));
+  const double sn = turn * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0))));
+  r.cos_heading = a.cos_heading * c - a.sin_heading * sn;
+  r.sin_heading = a.sin_heading * c + a.cos_heading * sn;
   return r;
 }
 
@@ -163,6 +188,23 @@ PathProjection ReferencePath::project(const Vec2& p) const {
   if ((stations_.back().position - p).squaredNorm() < coarse_d2) coarse = n - 1;
   const std::size_t lo = coarse > 2 * kStride ? coarse - 2 * kStride : 0;
   const std::size_t hi = std::min(n - 1, coarse + 2 * kStride);
+  return project_between(p, lo, hi);
+}
+
+PathProjection ReferencePath::project_near(const Vec2& p, double hint) const {
+  const std::size_t n = stations_.size();
+  const double window = 8.0;
+  const auto station = [&](double s) {
+    return static_cast<std::size_t>(std::clamp(s / spacing_, 0.0, static_cast<double>(n - 1)));
+  };
+  const std::size_t lo = station(hint - window), hi = std::max(lo + 1, std::min(n - 1, station(hint + window) + 1));
+  const PathProjection near = project_between(p, lo, hi);
+  // At an edge of the window (not of the path) the nearest point may lie beyond it.
+  const bool at_edge = (lo > 0 && near.s <= stations_[lo].s + 1e-9) || (hi < n - 1 && near.s >= stations_[hi].s - 1e-9);
+  return at_edge ? project(p) : near;
+}
+
+PathProjection ReferencePath::project_between(const Vec2& p, std::size_t lo, std::size_t hi) const {
   std::size_t best = lo;
   double best_d2 = 1e300;
   for (std::size_t i = lo; i < hi; ++i) {
@@ -186,7 +228,7 @@ PathProjection ReferencePath::project(const Vec2& p) const {
   // interpolated tangent, so r(s) + d n(s) gives the point back.
   ReferencePoint r = at(s);
   for (int iter = 0; iter < 3; ++iter) {
-    const Vec2 t(std::cos(r.heading), std::sin(r.heading));
+    const Vec2 t(r.cos_heading, r.sin_heading);
     const Vec2 off = p - r.position;
     const double along = off.dot(t);
     if (std::abs(along) < 1e-9) break;
@@ -195,7 +237,7 @@ PathProjection ReferencePath::project(const Vec2& p) const {
     s += along / (std::abs(denom) > 0.1 ? denom : 1.0);
     r = at(s);
   }
-  const Vec2 t(std::cos(r.heading), std::sin(r.heading));
+  const Vec2 t(r.cos_heading, r.sin_heading);
   const Vec2 off = p - r.position;
   return {s, t.x() * off.y() - t.y() * off.x(), r};
 }

@@ -41,8 +41,14 @@ class ReferencePath {
   // the end tangent with zero curvature, so long horizons never run off the path.
   ReferencePoint at(double s) const;
   PathProjection project(const Vec2& p) const;
+  // The same where the foot is known to lie near arc length `hint` (a point moving along the
+  // path): searches +-8 m around it, and the whole path if the nearest point found there is
+  // at the window's edge.
+  PathProjection project_near(const Vec2& p, double hint) const;
 
  private:
+  PathProjection project_between(const Vec2& p, std::size_t lo, std::size_t hi) const;  // over segments [lo, hi)
+
   std::vector<ReferencePoint> stations_;
   double spacing_ = 0.25;
 };

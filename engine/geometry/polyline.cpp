@@ -94,10 +94,12 @@ PolylineProjection project_onto(const Polyline& line, const Vec2& p) {
       best.distance = d;
       best.s = arc + u * len;
       best.segment = i;
-      best.heading = std::atan2(ab.y(), ab.x());
     }
     arc += len;
   }
+  // Once, for the nearest segment (not for every nearer one on the way).
+  const Vec2 ab = line[best.segment + 1] - line[best.segment];
+  best.heading = std::atan2(ab.y(), ab.x());
   return best;
 }
 

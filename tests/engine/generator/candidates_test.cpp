@@ -1,9 +1,13 @@
 #include "generator/candidates.h"
 #include "generator/coverage.h"
 #include "engine/generator/test_scenes.h"
+#include "metrics/forecast_metrics.h"
 #include "params/catalog.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
 
 namespace prime {
 namespace {
@@ -81,6 +85,61 @@ TEST(Candidates, OnACircleAtZeroOffsetCurvatureIsOneOverR) {
   ASSERT_FALSE(set.feasible.empty()) << set.failure;
   for (const Candidate& c : set.feasible)
     for (const auto& st : c.states) ASSERT_NEAR(st.kappa, 1.0 / R, 0.002) << "t=" << st.t;
+}
+
+// The checks run on the sampled profiles, not on stored states (those are made on first
+// read): every verdict must still be the one the states themselves give, per step and by the
+// benchmark's spline audit, and a candidate copied out of its set keeps its states.
+TEST(Candidates, VerdictsAgreeWithTheStatesMadeOnFirstRead) {
+  const double R = 12.0;  // a bend where wide offsets and hard speeds break every limit
+  const Polyline bend = arc(R, -std::numbers::pi / 2, std::numbers::pi);
+  auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, bend)}, std::vector<DrivableArea>{});
+  const Scene scene = scene_on_path(map, bend, 6.0, 10.0);
+  GeneratorSettings settings = defaults();
+  settings.constraints.environment = false;
+  settings.sampling.state_fallback = false;
+  std::vector<Candidate> kept;
+  std::size_t spline_only = 0;
+  {
+    const CandidateSet set = generate_candidates(scene, sample_at_19(), settings);
+    ASSERT_FALSE(set.feasible.empty()) << set.failure;
+    ASSERT_FALSE(set.rejected.empty());
+    const ConstraintSettings& cs = settings.constraints;
+    auto within = [&](const TrajectoryState& st) {
+      return st.speed <= cs.max_speed + 1e-9 && std::abs(st.accel) <= cs.max_accel + 1e-9 &&
+             std::abs(st.kappa) <= cs.max_curvature + 1e-9;
+    };
+    auto audit = [&](const Candidate& c) {
+      Polyline positions;
+      for (const auto& st : c.states) positions.push_back(st.position);
+      return max_spline_curvature(positions);
+    };
+    for (const Candidate& c : set.feasible) {
+      ASSERT_EQ(c.states.size(), 30u);
+      for (const auto& st : c.states) ASSERT_TRUE(within(st)) << "t=" << st.t << " v=" << st.speed << " a=" << st.accel;
+      EXPECT_LE(audit(c), cs.max_curvature + 1e-9);
+    }
+    for (const Candidate& c : set.rejected) {
+      ASSERT_GE(c.reject_step, 0);
+      bool earlier_ok = true;
+      for (int k = 0; k < c.reject_step; ++k) earlier_ok = earlier_ok && within(c.states[static_cast<std::size_t>(k)]);
+      EXPECT_TRUE(earlier_ok) << "a step before the reported one already breaks a limit";
+      const bool every_step_ok = std::all_of(c.states.begin(), c.states.end(), within);
+      if (every_step_ok) {
+        // Only the spline of the whole trajectory can have rejected it.
+        ASSERT_EQ(c.reason, RejectReason::Curvature);
+        EXPECT_GT(audit(c), cs.max_curvature - 1e-9);
+        ++spline_only;
+      }
+    }
+    kept = {set.feasible.front(), set.rejected.back()};
+  }
+  // The set is gone; the copies' states are not.
+  EXPECT_EQ(kept[0].states.size(), 30u);
+  EXPECT_NEAR(kept[0].states.back().t, 3.0, 1e-9);
+  EXPECT_TRUE(std::isfinite(kept[1].states.back().position.x()));
+  EXPECT_GT(spline_only, 0u) << "the bend should give candidates that only the spline check rejects";
+  std::printf("[ info ] candidates rejected by the spline check alone: %zu\n", spline_only);
 }
 
 TEST(Candidates, TooSharpTurnIsRejectedForCurvature) {
