@@ -23,7 +23,8 @@ std::vector<ParamBinding<SamplingSettings>> sampling_bindings() {
       {"sampling.lane_width", &S::lane_width, 0.0, 12.0, 0.1, "m", "d_lane: end offsets span [-d_lane/2, d_lane/2]"},
       {"sampling.dt", &S::dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
       {"sampling.low_speed", &S::low_speed, 0.0, 15.0, 0.5, "m/s", "Below this speed lateral profiles are d(s) over the distance driven, not d(t)"},
-      {"sampling.state_fallback", &S::state_fallback, 0, 1, 1, "bool", "Targets with no feasible lane candidate get a reference path from their own heading and turn rate"},
+      {"sampling.state_fallback", &S::state_fallback, 0, 1, 1, "bool", "Targets with no feasible lane candidate get a reference path from their own heading and turn rate (and where every candidate leaves the mapped road surface, off-road is not judged)"},
+      {"sampling.stop_profiles", &S::stop_profiles, 0, 1, 1, "bool", "End speeds below zero become profiles that stop before the horizon (the grid of end positions goes on)"},
   };
 }
 
@@ -117,24 +118,32 @@ struct LateralBasis {
 // profiles), and the lateral bases. Candidate (i, j) is index i * offsets + j.
 class PathSampling final : public StateBlock {
  public:
-  PathSampling(std::size_t steps, std::size_t speeds, std::size_t offsets, bool arc_length)
-      : StateBlock(steps), steps(steps), speeds(speeds), offsets(offsets), arc_length(arc_length) {
+  PathSampling(std::size_t steps, std::size_t speeds, std::size_t offsets)
+      : StateBlock(steps), steps(steps), speeds(speeds), offsets(offsets) {
     s.resize(speeds * steps);
     s_d.resize(speeds * steps);
     s_dd.resize(speeds * steps);
     inv_s_d.resize(speeds * steps);
     ref.resize(speeds * steps);
-    lateral.resize(arc_length ? speeds * steps : steps);
+    arc.assign(speeds, 0);
+    stop_time.assign(speeds, 0.0);
+    lateral_time.resize(steps);
   }
 
   const std::size_t steps, speeds, offsets;
-  const bool arc_length;  // lateral profiles d(s) (bases per (i, k)) rather than d(t) (per k)
   std::vector<double> times, end_speeds, end_offsets;
   std::vector<double> s, s_d, s_dd, inv_s_d;  // per (i, k); inv_s_d = 0 for a (nearly) stopped car
   std::vector<ReferencePoint> ref;            // per (i, k)
-  std::vector<LateralBasis> lateral;
+  // Per longitudinal profile: lateral profiles d(s) (low speed, stopping) rather than d(t),
+  // and the time it comes to rest (0: it does not).
+  std::vector<char> arc;
+  std::vector<double> stop_time;
+  std::vector<LateralBasis> lateral_time;  // d(t), per k
+  std::vector<LateralBasis> lateral_arc;   // d(s), per (i, k) (allocated when one profile needs it)
 
-  const LateralBasis& basis(std::size_t i, std::size_t k) const { return lateral[arc_length ? i * steps + k : k]; }
+  const LateralBasis& basis(std::size_t i, std::size_t k) const {
+    return arc[i] ? lateral_arc[i * steps + k] : lateral_time[k];
+  }
 
   // The lateral offset of candidate (i, j) at step k with its slopes in arc length, d' and
   // d''; `stopped_speed` is the speed of a (nearly) stopped car's sideways slide, or -1.
@@ -144,7 +153,7 @@ class PathSampling final : public StateBlock {
     const LateralBasis& b = basis(i, k);
     d = b.d + e * b.de;
     stopped_speed = -1.0;
-    if (arc_length) {
+    if (arc[i]) {
       dp = b.d1 + e * b.d1e;
       dpp = b.d2 + e * b.d2e;
       return;
@@ -344,11 +353,21 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   // dd/ds from the heading relative to the path, defined even for a car standing still.
   const double d0_s = (1.0 - foot.reference.kappa * f0.d) * std::tan(wrap_angle(out.state.heading - foot.reference.heading));
 
-  // Longitudinal profiles: quartic from [s0, s0', 0] to [v_i, 0].
-  const double v_lo = std::max(0.0, f0.s_d - sp.speed_span * T);
-  const double v_hi = std::max(v_lo, std::min(sp.speed_cap, f0.s_d + sp.speed_span * T));
+  // Longitudinal profiles: quartic from [s0, s0', 0] to [v_i, 0] at T, or, for v_i < 0
+  // (stop_profiles), to rest at t_stop = T (v0 + v_i) / v0, which keeps the end positions
+  // s0 + T (v0 + v_i) / 2 evenly spaced. The quartic to rest peaks at 1.5 v0 / t_stop
+  // deceleration: stops sooner than the acceleration limit allows are not sampled.
+  const double v0 = f0.s_d;
+  double v_lo = v0 - sp.speed_span * T;
+  if (!sp.stop_profiles || !(v0 > 0.0) || v_lo >= 0.0) {
+    v_lo = std::max(0.0, v_lo);
+  } else {
+    const double t_min = std::min(T, 1.5 * v0 / std::max(ctx.cs.max_accel, 1e-6));
+    v_lo = std::max(v_lo, v0 * (t_min / T - 1.0));
+  }
+  const double v_hi = std::max(v_lo, std::min(sp.speed_cap, v0 + sp.speed_span * T));
   const std::size_t steps = ctx.times.size();
-  auto ps = std::make_shared<PathSampling>(steps, sp.speed_count, sp.offset_count, arc_length);
+  auto ps = std::make_shared<PathSampling>(steps, sp.speed_count, sp.offset_count);
   ps->times = ctx.times;
   ps->end_speeds = linspace(v_lo, v_hi, sp.speed_count);
   ps->end_offsets = end_offsets(f0.d, sp);
@@ -358,28 +377,44 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
     const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, T);
     for (std::size_t k = 0; k < steps; ++k) {
       const double t = ctx.times[k];
-      ps->lateral[k] = {base.value(t), base.d1(t), base.d2(t), unit.value(t), unit.d1(t), unit.d2(t)};
+      ps->lateral_time[k] = {base.value(t), base.d1(t), base.d2(t), unit.value(t), unit.d1(t), unit.d2(t)};
     }
   }
   for (std::size_t i = 0; i < sp.speed_count; ++i) {
-    const QuarticPolynomial q = quartic_from_boundary(f0.s, f0.s_d, 0.0, ps->end_speeds[i], 0.0, T);
+    const double v = ps->end_speeds[i];
+    const bool stops = v < 0.0;
+    const double t_end = stops ? T * (v0 + v) / v0 : T;
+    const QuarticPolynomial q = quartic_from_boundary(f0.s, v0, 0.0, stops ? 0.0 : v, 0.0, t_end);
+    if (stops) {
+      ps->end_speeds[i] = 0.0;
+      ps->stop_time[i] = t_end;
+    }
     for (std::size_t k = 0; k < steps; ++k) {
       const double t = ctx.times[k];
       const std::size_t ik = i * steps + k;
-      ps->s[ik] = q.value(t);
-      ps->s_d[ik] = q.d1(t);
-      ps->s_dd[ik] = q.d2(t);
+      if (stops && t >= t_end) {
+        ps->s[ik] = q.value(t_end);
+        ps->s_d[ik] = ps->s_dd[ik] = 0.0;
+      } else {
+        ps->s[ik] = q.value(t);
+        ps->s_d[ik] = q.d1(t);
+        ps->s_dd[ik] = q.d2(t);
+      }
       ps->inv_s_d[ik] = std::abs(ps->s_d[ik]) > 1e-6 ? 1.0 / ps->s_d[ik] : 0.0;
       ps->ref[ik] = reference.at(ps->s[ik]);
     }
-    if (arc_length) {
+    // A car that comes to rest changes lane over the distance it still drives: d(s), as at
+    // low speed (in time, it would slide sideways once stopped).
+    if (arc_length || stops) {
+      ps->arc[i] = 1;
+      if (ps->lateral_arc.empty()) ps->lateral_arc.resize(sp.speed_count * steps);
       // d(s): quintic from [d0, d0', 0] to [d_j, 0, 0] over the distance this profile drives.
       const double travel = std::max(ps->s[i * steps + steps - 1] - f0.s, 1e-3);
       const QuinticPolynomial base = quintic_from_boundary(d0, d0_s, 0.0, 0.0, 0.0, 0.0, travel);
       const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, travel);
       for (std::size_t k = 0; k < steps; ++k) {
         const double u = std::clamp(ps->s[i * steps + k] - f0.s, 0.0, travel);
-        ps->lateral[i * steps + k] = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};
+        ps->lateral_arc[i * steps + k] = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};
       }
     }
   }
@@ -395,6 +430,7 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
       c.offset_index = j;
       c.end_speed = ps->end_speeds[i];
       c.end_offset = ps->end_offsets[j];
+      c.stop_time = ps->stop_time[i];
       check_candidate(c, *ps, i, ctx);
       c.states = CandidateStates(block, i * sp.offset_count + j, steps);
       if (c.feasible()) {
@@ -484,6 +520,21 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
                 state_reference_path(out.state.position, out.state.heading, out.state.speed, out.state.yaw_rate,
                                      cs.max_curvature, settings.paths),
                 ctx);
+  }
+  if (out.feasible.empty() && sp.state_fallback && ctx.check_surface &&
+      out.rejected_by_reason[static_cast<std::size_t>(RejectReason::OffRoad)] > 0) {
+    // A moving target on the road whose every candidate that gets past the road surface check
+    // fails it: the map does not hold where it can go (a drivable area cut off, a cropped
+    // map). As for a target off the known surface, off-road is then not judged, and the set
+    // says so (road_surface_checked = false); the same paths are sampled again.
+    std::vector<LanePath> paths = std::move(out.references);
+    out.references.clear();
+    out.paths.clear();
+    out.feasible.clear();
+    out.rejected.clear();
+    out.rejected_by_reason = {};
+    out.road_surface_checked = ctx.check_surface = false;
+    for (LanePath& path : paths) sample_path(out, std::move(path), ctx);
   }
   out.timing.sampling_ms = ms_since(sampling_start);
   out.timing.total_ms = ms_since(start);

@@ -31,6 +31,10 @@ struct SamplingSettings {
   // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;
+  // End speeds below zero continue the grid of end positions (s(T) = s0 + T (v0 + v_i) / 2)
+  // as profiles that come to rest before T_F, at t = T_F (v0 + v_i) / v0, and stay there: a
+  // car stopping at a light within the horizon is sampled as finely as one that keeps going.
+  bool stop_profiles = true;
 
   static std::vector<ParamSpec> param_specs();
   static SamplingSettings from(const ParamSet& params);
@@ -58,8 +62,12 @@ constexpr std::array<RejectReason, 7> kRejectReasons = {
     RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
     RejectReason::Speed,   RejectReason::Acceleration, RejectReason::Curvature};
 const char* to_string(RejectReason r);
-// Backwards faster than this (m/s along the path, or against the heading) is reverse driving.
-constexpr double kReverseSpeed = 0.05;
+// Backwards faster than this (m/s along the path, or against the heading) is reverse driving:
+// above what the smoothed velocity of a recorded car at standstill shows from position noise
+// alone (up to ~0.15 m/s with the default filter, so the truth audit does not call a queued
+// car reversing), below any real reversing manoeuvre (1 m/s and more). The sampled profiles
+// never reverse.
+constexpr double kReverseSpeed = 0.3;
 bool is_environmental(RejectReason r);
 
 struct TrajectoryState {
@@ -119,8 +127,11 @@ struct Candidate {
   std::size_t path = 0;        // index into CandidateSet::paths
   std::size_t speed_index = 0; // which longitudinal profile
   std::size_t offset_index = 0;
-  double end_speed = 0.0;      // v_i, m/s
+  double end_speed = 0.0;      // v_i, m/s (0 for a stopping profile)
   double end_offset = 0.0;     // d_j, m
+  // A stopping profile (SamplingSettings::stop_profiles): at rest from this time (s after
+  // t0) to the horizon; 0 for the profiles that reach end_speed at T_F.
+  double stop_time = 0.0;
   CandidateStates states;      // t = dt, 2 dt, ..., T_F
   RejectReason reason = RejectReason::None;
   int reject_step = -1;        // index into states of the first failing step

@@ -66,12 +66,18 @@ TruthAudit audit_truth(const Scene& scene, const PredictionSample& sample, const
     const double accel = (smooth.velocity[at(hi)].norm() - smooth.velocity[at(lo)].norm()) / (dt * static_cast<double>(hi - lo));
     if (std::abs(accel) > cs.max_accel) note(RejectReason::Acceleration, m - 1, std::abs(accel), cs.max_accel);
   }
-  // Curvature as the candidates' check measures it: on the positions at the benchmark's step.
+  // Curvature as the candidates' check measures it: on the positions at the benchmark's step,
+  // but only where the truth moves at least the filter's position noise per step. Below that
+  // the smoothed track's second differences are of the order of the noise, and the measured
+  // curvature (noise / step^2: tens to hundreds of 1/m for a car creeping at a light) says
+  // nothing of what the driver steered; the generator plans such motion on the path, d(s).
   std::vector<double> scratch(4 * n);
   std::vector<double> kappa(n);
   spline_curvature(positions.data(), n, kappa.data(), scratch.data());
+  const double min_step = settings.kalman.position_noise;
   for (std::size_t m = 0; m < n; ++m)
-    if (kappa[m] > cs.max_curvature) note(RejectReason::Curvature, m, kappa[m], cs.max_curvature);
+    if (kappa[m] > cs.max_curvature && smooth.velocity[at(m + 1)].norm() * dt >= min_step)
+      note(RejectReason::Curvature, m, kappa[m], cs.max_curvature);
 
   for (RejectReason r : kRejectReasons)
     if (found[static_cast<std::size_t>(r)].reason != RejectReason::None) audit.failures.push_back(found[static_cast<std::size_t>(r)]);

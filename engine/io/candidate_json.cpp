@@ -31,6 +31,7 @@ json candidate_json(const Candidate& c, bool with_states) {
          {"end_speed", r3(c.end_speed)},
          {"end_offset", r3(c.end_offset)},
          {"feasible", c.feasible()}};
+  if (c.stop_time > 0.0) j["stop_time"] = r3(c.stop_time);  // a stopping profile: at rest from then on
   if (!c.feasible()) {
     j["reason"] = to_string(c.reason);
     j["reject_step"] = c.reject_step;

@@ -77,6 +77,7 @@ TEST(LowSpeed, ACarPullingAwayOffCentreGetsFeasibleCandidatesAndKeepsItsOffset) 
   // still creeps, so in time no candidate moves a metre sideways.
   GeneratorSettings in_time = s;
   in_time.sampling.low_speed = 0.0;
+  in_time.sampling.stop_profiles = false;  // profiles that stop are d(s) too
   const CandidateSet timed = generate_candidates(scene, sample_at_19(), in_time);
   EXPECT_FALSE(timed.paths[0].arc_length_lateral);
   EXPECT_GT(feasible_changing_lane(set, 0.3), 0u);
@@ -123,6 +124,42 @@ Scene circling_off_the_map() {
   t.has_heading = true;
   scene.tracks.push_back(t);
   return scene;
+}
+
+// A car at 8 m/s that brakes to a stop 1.6 s after t0 (5 m/s^2) and waits: it ends 6.4 m
+// ahead, where no profile reaching its end speed at T_F = 3 s ends (those stop at
+// s0 + v0 T / 2 = 12 m at the least). The stopping profiles (end speeds below zero) cover
+// it, come to rest and stay there: no reverse, no sideways slide once stopped.
+TEST(StopProfiles, ACarStoppingWithinTheHorizonIsCovered) {
+  Scene scene = pulling_away(0.0, 8.0);
+  Track& t = scene.tracks[0];
+  double x = t.position[19].x(), v = 8.0;
+  for (std::size_t k = 20; k < 50; ++k) {
+    v = std::max(0.0, v - 5.0 * 0.1);
+    x += v * 0.1;
+    t.position[k] = {x, 0.0};
+    t.velocity[k] = {v, 0.0};
+  }
+  GeneratorSettings with = defaults();
+  GeneratorSettings without = with;
+  without.sampling.stop_profiles = false;
+  const auto covered = generate_candidates(scene, sample_at_19(), with);
+  const auto uncovered = generate_candidates(scene, sample_at_19(), without);
+  const auto best = oracle(covered, scene, sample_at_19());
+  const auto best_without = oracle(uncovered, scene, sample_at_19());
+  ASSERT_TRUE(best && best_without);
+  EXPECT_LT(best->fde, 1.0);
+  EXPECT_GT(best_without->fde, 2.0);
+  const Candidate& c = covered.feasible[best->index];
+  ASSERT_GT(c.stop_time, 0.0);
+  EXPECT_EQ(c.end_speed, 0.0);
+  for (std::size_t k = 1; k < c.states.size(); ++k) {
+    EXPECT_GE(c.states[k].s, c.states[k - 1].s - 1e-12) << "reverse at t=" << c.states[k].t;
+    if (c.states[k].t >= c.stop_time) {
+      EXPECT_EQ(c.states[k].speed, 0.0);
+      EXPECT_NEAR((c.states[k].position - c.states[k - 1].position).norm(), 0.0, 1e-9);
+    }
+  }
 }
 
 TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {

@@ -53,13 +53,13 @@ TEST(TruthAudit, SteadyDrivingOnTheLanePassesEveryCheck) {
 }
 
 TEST(TruthAudit, TheTruthOfATightTurnIsRejectedForCurvatureAtItsStep) {
-  // A car drives a circle of radius 2 m at 2 m/s from t0 on: curvature 0.5 > 0.33.
-  Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 2.0, 60.0);
+  // A car drives a circle of radius 2.5 m at 4 m/s from t0 on: curvature 0.4 > 0.33.
+  Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 4.0, 60.0);
   Track& t = scene.tracks[0];
   const Vec2 start = t.position[19];
   for (std::size_t k = 20; k < 50; ++k) {
-    const double a = 2.0 * 0.1 * static_cast<double>(k - 19) / 2.0;  // angle = s / R
-    t.position[k] = start + Vec2(2.0 * std::sin(a), 2.0 * (1.0 - std::cos(a)));
+    const double a = 4.0 * 0.1 * static_cast<double>(k - 19) / 2.5;  // angle = s / R
+    t.position[k] = start + Vec2(2.5 * std::sin(a), 2.5 * (1.0 - std::cos(a)));
     t.heading[k] = a;
   }
   const TruthAudit audit = audit_truth(scene, sample_at_19(), defaults());
@@ -73,10 +73,26 @@ TEST(TruthAudit, TheTruthOfATightTurnIsRejectedForCurvatureAtItsStep) {
   // The generator's own set carries the same audit, for the inspector.
   const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
   ASSERT_NE(set.truth.find(RejectReason::Curvature), nullptr);
-  // The same drive with the limit raised above 0.5 passes.
+  // The same drive with the limit raised above 0.4 passes.
   GeneratorSettings loose = defaults();
   loose.constraints.max_curvature = 0.8;
   EXPECT_EQ(audit_truth(scene, sample_at_19(), loose).find(RejectReason::Curvature), nullptr);
+}
+
+// A car creeping at 0.5 m/s (5 cm per step) with a few centimetres of tracking jitter: its
+// smoothed positions bend far beyond 0.33 1/m from noise alone, which is no steering; the
+// audit judges curvature only where the truth moves at least the filter's position noise
+// per step. The same jitter at 10 m/s is no bend at all.
+TEST(TruthAudit, TrackingJitterOfACreepingCarIsNotCurvature) {
+  for (double speed : {0.5, 10.0}) {
+    Scene scene = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), speed, 60.0);
+    Track& t = scene.tracks[0];
+    for (std::size_t k = 0; k < t.steps(); ++k) t.position[k].y() += (k % 3 == 0 ? 0.04 : k % 3 == 1 ? -0.03 : 0.0);
+    const TruthAudit audit = audit_truth(scene, sample_at_19(), defaults());
+    ASSERT_TRUE(audit.available);
+    EXPECT_EQ(audit.find(RejectReason::Curvature), nullptr) << "speed " << speed;
+    EXPECT_EQ(audit.find(RejectReason::Reverse), nullptr) << "speed " << speed;
+  }
 }
 
 TEST(TruthAudit, TooFastAndOffTheRoadAreNamed) {
