@@ -140,6 +140,15 @@ class PathSampling final : public StateBlock {
   std::vector<double> stop_time;
   std::vector<LateralBasis> lateral_time;  // d(t), per k
   std::vector<LateralBasis> lateral_arc;   // d(s), per (i, k) (allocated when one profile needs it)
+  // For d(s) profiles, the path itself between the steps: `steps` points evenly spread over
+  // the distance the profile drives (per (i, m)): the reference there, the lateral basis in
+  // arc length, and the step by which the profile has driven that far.
+  struct PathPoint {
+    ReferencePoint ref;
+    LateralBasis lateral;
+    std::size_t step = 0;
+  };
+  std::vector<PathPoint> path_points;
 
   const LateralBasis& basis(std::size_t i, std::size_t k) const {
     return arc[i] ? lateral_arc[i * steps + k] : lateral_time[k];
@@ -218,7 +227,7 @@ struct SplineCheck {
   };
   std::vector<Tap> taps;
   std::vector<Vec2> u, w, step_u, step_w;
-  std::vector<double> cp;
+  SplineFactors factors;
   // Derivatives at the knots of the spline through u (base) and w (per metre of offset).
   std::vector<double> dux, duy, mux, muy, dwx, dwy, mwx, mwy;
   std::size_t profile = SIZE_MAX;  // longitudinal profile they were made for
@@ -226,7 +235,8 @@ struct SplineCheck {
   void resize(std::size_t steps) {
     for (auto* v : {&u, &w}) v->resize(audit_steps);
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
-    for (auto* v : {&cp, &dux, &duy, &mux, &muy, &dwx, &dwy, &mwx, &mwy}) v->resize(audit_steps);
+    for (auto* v : {&dux, &duy, &mux, &muy, &dwx, &dwy, &mwx, &mwy}) v->resize(audit_steps);
+    factors = SplineFactors(audit_steps);
   }
 
   void prepare(const PathSampling& ps, std::size_t i) {
@@ -250,8 +260,8 @@ struct SplineCheck {
         w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
       }
     }
-    spline_second_derivatives(u.data(), n, mux.data(), muy.data(), cp.data());
-    spline_second_derivatives(w.data(), n, mwx.data(), mwy.data(), cp.data());
+    spline_second_derivatives(u.data(), n, mux.data(), muy.data(), factors);
+    spline_second_derivatives(w.data(), n, mwx.data(), mwy.data(), factors);
     for (std::size_t m = 0; m < n; ++m) {
       const Vec2 du = spline_first_derivative(u.data(), mux.data(), muy.data(), n, m);
       const Vec2 dw = spline_first_derivative(w.data(), mwx.data(), mwy.data(), n, m);
@@ -316,6 +326,21 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       case FrenetLimits::Speed: return reject(RejectReason::Speed, k);
       case FrenetLimits::Accel: return reject(RejectReason::Acceleration, k);
       case FrenetLimits::Curvature: return reject(RejectReason::Curvature, k);
+    }
+  }
+  if (ps.arc[i]) {
+    // The path of a d(s) profile between the steps: kappa * hyp = d'' (1 - kappa_r d) /
+    // hyp^2 + (kappa_r d)' d' / hyp^2 + kappa_r (frenet.h), squared against the limit.
+    const double limit2 = cs.max_curvature * cs.max_curvature;
+    for (std::size_t m = 0; m < ps.steps; ++m) {
+      const PathSampling::PathPoint& pt = ps.path_points[i * ps.steps + m];
+      const LateralBasis& b = pt.lateral;
+      const double d = b.d + e * b.de, dp = b.d1 + e * b.d1e, dpp = b.d2 + e * b.d2e;
+      const double one_minus = 1.0 - pt.ref.kappa * d;
+      if (!(one_minus > 1e-6)) return reject(RejectReason::Singular, pt.step);
+      const double hyp2 = one_minus * one_minus + dp * dp;
+      const double bend = (dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp) / hyp2 + pt.ref.kappa;
+      if (bend * bend > limit2 * hyp2) return reject(RejectReason::Curvature, pt.step);
     }
   }
   SplineCheck& spline = ctx.spline;
@@ -415,6 +440,19 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
       for (std::size_t k = 0; k < steps; ++k) {
         const double u = std::clamp(ps->s[i * steps + k] - f0.s, 0.0, travel);
         ps->lateral_arc[i * steps + k] = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};
+      }
+      // The curvature of a d(s) profile is a property of its path: checked on the path, also
+      // where the steps do not look (a profile that stops within the first step would
+      // otherwise move sideways unseen).
+      if (ps->path_points.empty()) ps->path_points.resize(sp.speed_count * steps);
+      std::size_t k = 0;
+      for (std::size_t m = 0; m < steps; ++m) {
+        const double u = travel * (static_cast<double>(m) + 0.5) / static_cast<double>(steps);
+        while (k + 1 < steps && ps->s[i * steps + k] - f0.s < u) ++k;
+        PathSampling::PathPoint& pt = ps->path_points[i * steps + m];
+        pt.ref = reference.at(f0.s + u);
+        pt.lateral = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};
+        pt.step = k;
       }
     }
   }

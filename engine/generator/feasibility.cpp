@@ -3,6 +3,7 @@
 #include "generator/candidates.h"
 
 #include <cmath>
+#include <vector>
 
 namespace prime {
 
@@ -65,6 +66,52 @@ void spline_second_derivatives(const Vec2* p, std::size_t n, double* mx, double*
       mx[i] -= cp[i] * mx[i + 1];
       my[i] -= cp[i] * my[i + 1];
     }
+  }
+  mx[0] = 2.0 * mx[1] - mx[2];
+  my[0] = 2.0 * my[1] - my[2];
+  mx[n - 1] = 2.0 * mx[n - 2] - mx[n - 3];
+  my[n - 1] = 2.0 * my[n - 2] - my[n - 3];
+}
+
+SplineFactors::SplineFactors(std::size_t n) : cp(n, 0.0), inv_denom(n, 0.0) {
+  if (n <= 4) return;
+  const std::size_t lo = 2, hi = n - 3;
+  for (std::size_t i = lo; i <= hi; ++i) {
+    const double up = i == hi ? 0.0 : 1.0;
+    const double denom = i == lo ? 4.0 : 4.0 - cp[i - 1];
+    inv_denom[i] = 1.0 / denom;
+    cp[i] = up * inv_denom[i];
+  }
+}
+
+void spline_second_derivatives(const Vec2* p, std::size_t n, double* mx, double* my, const SplineFactors& f) {
+  if (n < 5) {
+    std::vector<double> cp(n);
+    spline_second_derivatives(p, n, mx, my, cp.data());
+    return;
+  }
+  auto rx = [&](std::size_t i) { return 6.0 * (p[i + 1].x() - 2.0 * p[i].x() + p[i - 1].x()); };
+  auto ry = [&](std::size_t i) { return 6.0 * (p[i + 1].y() - 2.0 * p[i].y() + p[i - 1].y()); };
+  mx[1] = rx(1) / 6.0;
+  my[1] = ry(1) / 6.0;
+  mx[n - 2] = rx(n - 2) / 6.0;
+  my[n - 2] = ry(n - 2) / 6.0;
+  const std::size_t lo = 2, hi = n - 3;
+  for (std::size_t i = lo; i <= hi; ++i) {
+    double bx = rx(i), by = ry(i);
+    if (i == lo) bx -= mx[1], by -= my[1];
+    if (i == hi) bx -= mx[n - 2], by -= my[n - 2];
+    if (i == lo) {
+      mx[i] = bx * f.inv_denom[i];
+      my[i] = by * f.inv_denom[i];
+    } else {
+      mx[i] = (bx - mx[i - 1]) * f.inv_denom[i];
+      my[i] = (by - my[i - 1]) * f.inv_denom[i];
+    }
+  }
+  for (std::size_t i = hi; i-- > lo;) {
+    mx[i] -= f.cp[i] * mx[i + 1];
+    my[i] -= f.cp[i] * my[i + 1];
   }
   mx[0] = 2.0 * mx[1] - mx[2];
   my[0] = 2.0 * my[1] - my[2];

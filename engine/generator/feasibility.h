@@ -40,6 +40,13 @@ void spline_curvature(const Vec2* points, std::size_t n, double* kappa, double* 
 // its points, so the derivatives of a weighted sum of point sets are the same sum of theirs.
 // Second derivatives (mx, my) at the n knots; `cp` is scratch for n doubles.
 void spline_second_derivatives(const Vec2* points, std::size_t n, double* mx, double* my, double* cp);
+// The Thomas algorithm's factors of that system depend on n alone: made once, they turn every
+// further solve into multiply-adds (the same solution up to rounding).
+struct SplineFactors {
+  std::vector<double> cp, inv_denom;
+  explicit SplineFactors(std::size_t n = 0);
+};
+void spline_second_derivatives(const Vec2* points, std::size_t n, double* mx, double* my, const SplineFactors& f);
 // Squared first derivative below which a knot has no defined curvature (1e-3 per step).
 constexpr double kSplineMinSpeed2 = 1e-6;
 // First derivative at knot i from the points and the second derivatives.

@@ -125,10 +125,24 @@ Polyline cropped(const Polyline& joined, const Vec2& position, const PathSearchS
   return out;
 }
 
+// Distance from p to the polyline (as project_onto's, without the arc length and heading
+// it also works out: one square root per point, not two per segment).
+double distance_to(const Polyline& line, const Vec2& p) {
+  if (line.size() == 1) return (line.front() - p).norm();
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec2 ab = line[i + 1] - line[i];
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0.0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (line[i] + u * ab - p).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
 double mean_distance_to(const Polyline& line, const std::vector<Vec2>& points) {
   if (points.empty() || line.empty()) return 0.0;
   double total = 0.0;
-  for (const Vec2& p : points) total += project_onto(line, p).distance;
+  for (const Vec2& p : points) total += distance_to(line, p);
   return total / static_cast<double>(points.size());
 }
 

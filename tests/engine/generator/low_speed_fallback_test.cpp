@@ -73,6 +73,13 @@ TEST(LowSpeed, ACarPullingAwayOffCentreGetsFeasibleCandidatesAndKeepsItsOffset) 
       ASSERT_LE(std::abs(st.kappa), s.constraints.max_curvature);
       ASSERT_GE(st.speed, 0.0);
     }
+  // Nor a sideways move the steps do not see: a profile that stops within the first step
+  // (at 0.32 m/s, after a centimetre) keeps its offset, since no path bends that fast. By the
+  // first step no candidate is further from the target than it can drive within the limits.
+  const double reach = (set.state.speed + s.constraints.max_accel * 0.1) * 0.1;
+  for (const Candidate& c : set.feasible)
+    ASSERT_LE((c.states.front().position - set.state.position).norm(), reach + 0.01)
+        << "end offset " << c.end_offset << ", stop at " << c.stop_time << " s";
   // d(s) spreads a lane change over the distance driven; d(t) bends hard while the car
   // still creeps, so in time no candidate moves a metre sideways.
   GeneratorSettings in_time = s;
