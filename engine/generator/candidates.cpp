@@ -126,6 +126,7 @@ class PathSampling final : public StateBlock {
     inv_s_d.resize(speeds * steps);
     ref.resize(speeds * steps);
     arc.assign(speeds, 0);
+    path_checked.assign(speeds, 0);
     stop_time.assign(speeds, 0.0);
     lateral_time.resize(steps);
   }
@@ -149,6 +150,7 @@ class PathSampling final : public StateBlock {
     std::size_t step = 0;
   };
   std::vector<PathPoint> path_points;
+  std::vector<char> path_checked;  // per i: path_points hold its path
 
   const LateralBasis& basis(std::size_t i, std::size_t k) const {
     return arc[i] ? lateral_arc[i * steps + k] : lateral_time[k];
@@ -328,7 +330,7 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       case FrenetLimits::Curvature: return reject(RejectReason::Curvature, k);
     }
   }
-  if (ps.arc[i]) {
+  if (ps.path_checked[i]) {
     // The path of a d(s) profile between the steps: kappa * hyp = d'' (1 - kappa_r d) /
     // hyp^2 + (kappa_r d)' d' / hyp^2 + kappa_r (frenet.h), squared against the limit.
     const double limit2 = cs.max_curvature * cs.max_curvature;
@@ -443,7 +445,12 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
       }
       // The curvature of a d(s) profile is a property of its path: checked on the path, also
       // where the steps do not look (a profile that stops within the first step would
-      // otherwise move sideways unseen).
+      // otherwise move sideways unseen). Needed where the steps sample the distance driven
+      // coarsely: the first step already a tenth of the way, or fewer than ten steps moving.
+      std::size_t moving = 0;
+      for (std::size_t k = 0; k < steps; ++k) moving += ps->s[i * steps + k] - f0.s < travel - 1e-9;
+      if (!(ps->s[i * steps] - f0.s > 0.1 * travel || moving < 10)) continue;
+      ps->path_checked[i] = 1;
       if (ps->path_points.empty()) ps->path_points.resize(sp.speed_count * steps);
       std::size_t k = 0;
       for (std::size_t m = 0; m < steps; ++m) {
