@@ -85,9 +85,11 @@ TEST(PrimeCliPredict, AcceptsJsonLikeEveryReportCommandAndSaysSoInItsHelp) {
 
 TEST(PrimeCliEval, FallbacksToCvAreCountedByMethodAndSourceAndNamed) {
   // A curvature limit so tight that some samples keep no feasible candidate (and no
-  // reference path from the target's own state to fall back on).
+  // reference path from the target's own state to fall back on, nor stopping profiles,
+  // whose d(s) keeps a creeping car's offset within any curvature limit).
   const std::string args = "eval --data " + kSamples + " --model " + kModel +
-                           " --baselines cv,ranker --param constraints.max_curvature=0.05 --param sampling.state_fallback=0";
+                           " --baselines cv,ranker --param constraints.max_curvature=0.05 --param sampling.state_fallback=0"
+                           " --param sampling.stop_profiles=0";
   const json r = run_json(args + " --json");
   const std::size_t n = r["prime_fallbacks_to_cv"];
   ASSERT_GT(n, 0u);

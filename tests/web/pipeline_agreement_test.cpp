@@ -83,12 +83,12 @@ TEST(WebAndCli, ASamplingStepOtherThanTheScenesGivesTheSameMetricsThroughTheApiA
 
 TEST(WebAndCli, TheFailureBrowsersFallbackListIsExactlyTheSamplesPrimeEvalCountsAsFallbacks) {
   // A curvature limit so tight that some samples keep no feasible candidate (and no
-  // reference path from the target's own state to fall back on).
+  // reference path from the target's own state to fall back on, nor stopping profiles).
   const std::string param = "constraints.max_curvature";
   const double limit = 0.05;
   const std::string per_sample = (prime::testing::scratch_dir("web_cli_fallback") / "records.jsonl").string();
   const auto run = prime::testing::run_prime("eval --data " + kSamples + " --model " + kModel + " --baselines cv --param " +
-                                             param + "=0.05 --param sampling.state_fallback=0 --per-sample " + per_sample + " --json");
+                                             param + "=0.05 --param sampling.state_fallback=0 --param sampling.stop_profiles=0 --per-sample " + per_sample + " --json");
   ASSERT_EQ(run.status, 0) << run.err;
   const json report = json::parse(run.out);
   std::set<std::string> eval_fallbacks;
@@ -102,7 +102,7 @@ TEST(WebAndCli, TheFailureBrowsersFallbackListIsExactlyTheSamplesPrimeEvalCounts
   auto options = test_options();
   options.workbench.data_root = kSamples;
   TestServer server(options);  // no model: the fallback list needs none
-  const Reply started = server.post_json("/api/failures", {{"metric", "fallback"}, {"threshold", 1}, {"params", {{param, limit}, {"sampling.state_fallback", 0}}}});
+  const Reply started = server.post_json("/api/failures", {{"metric", "fallback"}, {"threshold", 1}, {"params", {{param, limit}, {"sampling.state_fallback", 0}, {"sampling.stop_profiles", 0}}}});
   ASSERT_EQ(started.status, 202) << started.body;
   const json job = finished_job(server, started.json()["job"]);
   ASSERT_EQ(job["state"], "done") << job.dump();
