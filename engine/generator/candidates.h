@@ -194,8 +194,9 @@ struct CandidateSet {
   std::array<std::size_t, kRejectReasons.size() + 1> rejected_by_reason{};  // indexed by RejectReason
   std::string failure;  // why there is no candidate at all, if so
   std::string lane_failure;  // why the lane graph gave no path, if so (the fallback may still)
-  // False where the target itself is off the known road surface (parking lot, cropped map):
-  // then no candidate is rejected as off-road, since the map cannot tell.
+  // False where the target itself is off the known road surface (parking lot, cropped map),
+  // or where every candidate left it (a drivable area the map cut off): then no candidate is
+  // rejected as off-road, since the map cannot tell.
   bool road_surface_checked = true;
   // Diagnostics only (never an input of the evaluator): the same checks on the ground truth.
   TruthAudit truth;
