@@ -48,23 +48,51 @@ LaneMap::LaneMap(std::vector<LaneSegment> lanes, std::vector<DrivableArea> driva
 }
 
 namespace {
-// Marks the cells whose centres lie inside `polygon` (even-odd), one scanline per row.
+// Marks the cells whose centres lie inside `polygon` (even-odd), one scanline per row. Edges
+// are sorted by their lowest y and each row looks only at the edges that span it, so a
+// polygon of n vertices over r rows costs O(n log n + r * spanning edges), not O(r * n): a
+// lanelet of thousands of boundary points across a large raster stays cheap.
 void fill_polygon(const Polyline& polygon, const Vec2& origin, double res, std::size_t w, std::size_t h,
                   std::vector<std::uint8_t>& cells) {
   const std::size_t n = polygon.size();
   if (n < 3) return;
+  struct Edge {
+    double y_low, y_high;  // the edge spans scanlines y with y_low <= y < y_high
+    Vec2 a, c;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(n);
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Vec2& a = polygon[i];
+    const Vec2& c = polygon[j];
+    const double lo = std::min(a.y(), c.y()), hi = std::max(a.y(), c.y());
+    if (lo < hi) edges.push_back({lo, hi, a, c});  // horizontal (or NaN) edges cross no scanline
+  }
+  if (edges.empty()) return;
+  std::sort(edges.begin(), edges.end(), [](const Edge& l, const Edge& r) { return l.y_low < r.y_low; });
   const Bounds b = polyline_bounds(polygon);
   const auto row0 = static_cast<std::size_t>(std::max(0.0, std::floor((b.min.y() - origin.y()) / res)));
   const auto row1 = std::min(h, static_cast<std::size_t>(std::max(0.0, std::ceil((b.max.y() - origin.y()) / res)) + 1));
+  std::vector<const Edge*> active;
+  std::size_t next = 0;
   std::vector<double> xs;
   for (std::size_t row = row0; row < row1; ++row) {
     const double y = origin.y() + (static_cast<double>(row) + 0.5) * res;
+    while (next < edges.size() && edges[next].y_low <= y) active.push_back(&edges[next++]);
     xs.clear();
-    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-      const Vec2& a = polygon[i];
-      const Vec2& c = polygon[j];
-      if ((a.y() > y) != (c.y() > y)) xs.push_back(a.x() + (y - a.y()) * (c.x() - a.x()) / (c.y() - a.y()));
+    for (std::size_t k = 0; k < active.size();) {
+      const Edge& e = *active[k];
+      if (e.y_high <= y) {  // below this row for good: scanlines only go up
+        active[k] = active.back();
+        active.pop_back();
+        continue;
+      }
+      const Vec2& a = e.a;
+      const Vec2& c = e.c;
+      xs.push_back(a.x() + (y - a.y()) * (c.x() - a.x()) / (c.y() - a.y()));
+      ++k;
     }
+    if (active.empty() && next == edges.size()) break;
     std::sort(xs.begin(), xs.end());
     for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
       // Cells whose centre x + 0.5 lies in [xs[k], xs[k+1]).
@@ -128,33 +156,38 @@ void LaneMap::build_index() {
     for (std::uint32_t si = 0; si < segments; ++si) {
       const Vec2& a = c[si];
       const Vec2& b = c.size() == 1 ? c[si] : c[si + 1];
-      const double fx0 = std::floor(std::min(a.x(), b.x()) / cell_size_), fx1 = std::floor(std::max(a.x(), b.x()) / cell_size_);
-      const double fy0 = std::floor(std::min(a.y(), b.y()) / cell_size_), fy1 = std::floor(std::max(a.y(), b.y()) / cell_size_);
-      // A segment whose box covers more cells than kMaxCellsPerSegment (kilometres long), or
-      // lies too far out for cell_key, is checked by every query instead: filling its cells
-      // would take quadratic time and memory, and its cell numbers may not fit an int64.
-      if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= kMaxCellsPerSegment) || !within_cell_range(fx0, fx1, fy0, fy1)) {
-        long_segments_.push_back({li, si});
-        continue;
+      // The finest level whose cells the segment's box covers at most kMaxCellsPerSegment
+      // of: a short segment lands in a few 10 m cells, a long one in a few coarse cells,
+      // so building costs O(segments) however long the segments are (a lanelet resampled
+      // into 2000 segments of 600 m once filled 7 M cells).
+      bool placed = false;
+      for (std::size_t level = 0; level < kLevels && !placed; ++level) {
+        const double inv = 1.0 / level_cell_size(level);
+        const double fx0 = std::floor(std::min(a.x(), b.x()) * inv), fx1 = std::floor(std::max(a.x(), b.x()) * inv);
+        const double fy0 = std::floor(std::min(a.y(), b.y()) * inv), fy1 = std::floor(std::max(a.y(), b.y()) * inv);
+        if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= kMaxCellsPerSegment) || !within_cell_range(fx0, fx1, fy0, fy1))
+          continue;
+        const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
+        const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
+        for (auto cx = x0; cx <= x1; ++cx)
+          for (auto cy = y0; cy <= y1; ++cy) grids_[level][cell_key(cx, cy)].push_back({li, si});
+        index_entries_ += static_cast<std::size_t>((x1 - x0 + 1) * (y1 - y0 + 1));
+        placed = true;
       }
-      const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
-      const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
-      for (auto cx = x0; cx <= x1; ++cx)
-        for (auto cy = y0; cy <= y1; ++cy) grid_[cell_key(cx, cy)].push_back({li, si});
+      // Longer than the coarsest cells (or too far out for cell_key's int64 cell numbers):
+      // every query checks it.
+      if (!placed) {
+        long_segments_.push_back({li, si});
+        ++index_entries_;
+      }
     }
   }
 }
 
 std::vector<LaneHit> LaneMap::lanes_within(const Vec2& p, double radius) const {
   if (!(radius >= 0.0) || !std::isfinite(p.x()) || !std::isfinite(p.y())) return {};
-  // Best segment per lane among the cells the query disc touches.
+  // Best segment per lane among the cells the query disc touches, on every level.
   std::unordered_map<std::uint32_t, std::pair<double, std::uint32_t>> best;
-  const double fx0 = std::floor((p.x() - radius) / cell_size_), fx1 = std::floor((p.x() + radius) / cell_size_);
-  const double fy0 = std::floor((p.y() - radius) / cell_size_), fy1 = std::floor((p.y() + radius) / cell_size_);
-  // Absurd radius (or a point too far out for int64 cell numbers): refuse, do not hang.
-  if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= 1e6) || !within_cell_range(fx0, fx1, fy0, fy1)) return {};
-  const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
-  const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
   const auto consider = [&](const CellEntry& e) {
     const Polyline& c = lanes_[e.lane].centerline;
     const Vec2& a = c[e.segment];
@@ -164,11 +197,27 @@ std::vector<LaneHit> LaneMap::lanes_within(const Vec2& p, double radius) const {
     auto [slot, inserted] = best.try_emplace(e.lane, d, e.segment);
     if (!inserted && d < slot->second.first) slot->second = {d, e.segment};
   };
-  for (auto cx = x0; cx <= x1; ++cx) {
-    for (auto cy = y0; cy <= y1; ++cy) {
-      const auto it = grid_.find(cell_key(cx, cy));
-      if (it == grid_.end()) continue;
-      for (const CellEntry& e : it->second) consider(e);
+  for (std::size_t level = 0; level < kLevels; ++level) {
+    const double inv = 1.0 / level_cell_size(level);
+    const double fx0 = std::floor((p.x() - radius) * inv), fx1 = std::floor((p.x() + radius) * inv);
+    const double fy0 = std::floor((p.y() - radius) * inv), fy1 = std::floor((p.y() + radius) * inv);
+    // Absurd radius (or a point too far out for int64 cell numbers): refuse, do not hang.
+    // Checked on the finest level even when it is empty, so the answer does not depend on
+    // where the map's segments happen to lie.
+    if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= 1e6) || !within_cell_range(fx0, fx1, fy0, fy1)) {
+      if (level == 0) return {};
+      continue;
+    }
+    const auto& grid = grids_[level];
+    if (grid.empty()) continue;
+    const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
+    const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
+    for (auto cx = x0; cx <= x1; ++cx) {
+      for (auto cy = y0; cy <= y1; ++cy) {
+        const auto it = grid.find(cell_key(cx, cy));
+        if (it == grid.end()) continue;
+        for (const CellEntry& e : it->second) consider(e);
+      }
     }
   }
   for (const CellEntry& e : long_segments_) consider(e);

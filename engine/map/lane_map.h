@@ -2,6 +2,8 @@
 // HD map model: lane segments with their topology, drivable areas, and a spatial index.
 #include "geometry/polyline.h"
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -66,8 +68,10 @@ struct LaneHit {
   double heading = 0.0;    // centerline direction at the foot point, radians
 };
 
-// Immutable once built. The index is a uniform grid of centerline segments, so a query
-// touches only the few cells around the point.
+// Immutable once built. The index is a stack of uniform grids of centerline segments (10 m
+// cells, then 8 times coarser per level): each segment lies in the finest level where it
+// covers a few cells, so a query touches only the few cells around the point on each level
+// and building stays linear in the number of segments, however long they are.
 class LaneMap {
  public:
   LaneMap() = default;
@@ -109,6 +113,10 @@ class LaneMap {
   // Successor/predecessor/neighbour ids that name no lane in this map.
   std::vector<std::string> dangling_references() const;
 
+  // Cell entries the spatial index holds (a segment counts once per cell it is filed in):
+  // what building the index cost, for tests and benchmarks.
+  std::size_t index_entries() const { return index_entries_; }
+
  private:
   struct CellEntry {
     std::uint32_t lane;
@@ -123,10 +131,13 @@ class LaneMap {
   std::vector<RegulatoryElement> regulatory_;
   std::vector<Bounds> area_bounds_;
   std::unordered_map<LaneId, std::uint32_t> by_id_;
-  std::unordered_map<std::int64_t, std::vector<CellEntry>> grid_;
-  static constexpr double kMaxCellsPerSegment = 4096;
-  std::vector<CellEntry> long_segments_;  // too big for the grid: every query checks them
-  double cell_size_ = 10.0;
+  // Level L has cells of 10 * 8^L metres (up to ~5e12 m).
+  static constexpr std::size_t kLevels = 14;
+  static constexpr double kMaxCellsPerSegment = 64;
+  static double level_cell_size(std::size_t level) { return std::ldexp(10.0, 3 * static_cast<int>(level)); }
+  std::array<std::unordered_map<std::int64_t, std::vector<CellEntry>>, kLevels> grids_;
+  std::vector<CellEntry> long_segments_;  // too big for every level: every query checks them
+  std::size_t index_entries_ = 0;
   Bounds bounds_;
   std::vector<std::uint8_t> surface_;
   std::size_t surface_w_ = 0, surface_h_ = 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <numbers>
 
 namespace prime {
@@ -128,6 +129,77 @@ TEST(LaneMap, IndexAgreesWithBruteForceOnAGrid) {
       EXPECT_EQ(map.lanes_within({x, y}, 4.0).size(), brute) << x << "," << y;
     }
   }
+}
+
+// Found by the commonroad_xml fuzzer: a lanelet whose boundaries span a megametre is
+// resampled into 2000 centerline segments of ~850 m each; filing every segment in every
+// 10 m cell of its box took 7 M cell entries (seconds). Each segment now goes to the finest
+// level of the index where it covers at most 64 cells, and queries still find it.
+TEST(LaneMap, ALaneOfManyLongSegmentsIsFiledInAFewCellsPerSegment) {
+  auto lanes = small_map();
+  LaneSegment wide;
+  wide.id = 9;
+  const std::size_t segments = 1999;
+  const double far = 1.2e6;
+  for (std::size_t k = 0; k <= segments; ++k) {
+    const double u = far * static_cast<double>(k) / static_cast<double>(segments);
+    wide.centerline.push_back({u, 200.0 + u});
+  }
+  lanes.push_back(wide);
+  std::size_t total_segments = 0;
+  for (const auto& l : lanes) total_segments += l.centerline.size() - 1;
+  const LaneMap map(lanes, {});
+  EXPECT_LE(map.index_entries(), 64 * total_segments);
+  // The short lanes keep their answers; the long lane is found anywhere along it, by the
+  // index exactly as by a scan of its centerline.
+  const auto near_start = map.lanes_within({25, 1}, 3.0);
+  ASSERT_EQ(near_start.size(), 2u);
+  EXPECT_EQ(near_start[0].id, 1);
+  for (const double u : {0.0, 333.3, 4.2e4, 6.0e5, 1.19999e6}) {
+    const Vec2 p(u + 1.0, 200.0 + u - 1.0);  // sqrt(2) m off the long lane
+    const auto hits = map.lanes_within(p, 2.0);
+    ASSERT_EQ(hits.size(), 1u) << u;
+    EXPECT_EQ(hits[0].id, 9);
+    EXPECT_NEAR(hits[0].distance, project_onto(wide.centerline, p).distance, 1e-6);
+    EXPECT_NEAR(hits[0].distance, std::sqrt(2.0), 1e-6);
+    EXPECT_TRUE(map.lanes_within(p + Vec2(-3.0, 3.0), 2.0).empty()) << u;
+  }
+}
+
+// The road raster marks exactly the cells whose centres lie inside a lane polygon.
+TEST(LaneMap, RoadSurfaceMarksTheCellsInsideTheLanePolygons) {
+  auto lanes = small_map();
+  // A lane that bends: its polygon has many edges, several of them spanning one scanline.
+  LaneSegment bend;
+  bend.id = 7;
+  for (int k = 0; k <= 40; ++k) {
+    const double a = std::numbers::pi * k / 40.0;
+    bend.centerline.push_back({150.0 + 20.0 * std::cos(a), 20.0 * std::sin(a)});
+    bend.left_boundary.push_back({150.0 + 18.0 * std::cos(a), 18.0 * std::sin(a)});
+    bend.right_boundary.push_back({150.0 + 22.0 * std::cos(a), 22.0 * std::sin(a)});
+  }
+  lanes.push_back(bend);
+  const LaneMap map(lanes, {});
+  const double res = map.surface_resolution();
+  std::size_t inside = 0;
+  for (double x = -3.0; x < 175.0; x += 0.37) {
+    for (double y = -3.0; y < 25.0; y += 0.29) {
+      // The centre of the raster cell holding (x, y): on the road exactly when inside a polygon.
+      const Bounds b = map.bounds();
+      const Vec2 origin = b.min - Vec2(1.0, 1.0);
+      const Vec2 centre(origin.x() + (std::floor((x - origin.x()) / res) + 0.5) * res,
+                        origin.y() + (std::floor((y - origin.y()) / res) + 0.5) * res);
+      bool expected = false;
+      for (const auto& l : lanes) {
+        Polyline polygon = l.left_boundary;
+        polygon.insert(polygon.end(), l.right_boundary.rbegin(), l.right_boundary.rend());
+        expected = expected || polygon_contains(polygon, centre);
+      }
+      inside += expected;
+      EXPECT_EQ(map.on_road_surface({x, y}), expected) << x << "," << y;
+    }
+  }
+  EXPECT_GT(inside, 1000u);
 }
 
 }  // namespace
