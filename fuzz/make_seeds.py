@@ -4,13 +4,14 @@
 Usage: make_seeds.py FUZZ_DIR OUT_DIR
 
 Every FUZZ_DIR/NAME_fuzz.cpp names its seeds with lines
-    // fuzz-seeds: GLOB [head=N | av2map=N | commonroad=N] [max=K] [smallest]
+    // fuzz-seeds: GLOB [head=N | av2map=N | commonroad=N | lanelet2=N] [max=K] [smallest]
 (GLOB relative to the repository root, the working directory). Each matching file (the K
 first by name, or the K smallest) becomes OUT_DIR/NAME/<file name>, cut down so the fuzzer
 mutates small inputs: head=N keeps the first N lines (a table's header and N-1 rows),
 av2map=N keeps N lane segments of an AV2 map archive (and one drivable area and crossing),
 commonroad=N keeps N lanelets and N obstacles of a CommonRoad file, each with at most 2N
-trajectory states; without one the file is copied as it is. A missing data folder gives no
+trajectory states, lanelet2=N keeps N lanelets of a Lanelet2 OSM map with the
+regulatory elements, ways and nodes they use; without one the file is copied as it is. A missing data folder gives no
 seeds, not an error: the regression inputs in fuzz/regression/NAME are seeds as well.
 """
 import glob
@@ -56,6 +57,34 @@ def commonroad(data: bytes, count: int) -> bytes:
     return ET.tostring(root, encoding="utf-8", xml_declaration=True)
 
 
+def lanelet2(data: bytes, count: int) -> bytes:
+    root = ET.fromstring(data)
+    relations = {r.get("id"): r for r in root.findall("relation")}
+    lanelets = [r for r in relations.values()
+                if any(t.get("k") == "type" and t.get("v") == "lanelet" for t in r.findall("tag"))][:count]
+    keep_relations, keep_ways = set(), set()
+    pending = list(lanelets)
+    while pending:  # lanelets, then the regulatory elements they name
+        relation = pending.pop()
+        if relation.get("id") in keep_relations:
+            continue
+        keep_relations.add(relation.get("id"))
+        for member in relation.findall("member"):
+            if member.get("type") == "way":
+                keep_ways.add(member.get("ref"))
+            elif member.get("type") == "relation" and member.get("ref") in relations:
+                pending.append(relations[member.get("ref")])
+    keep_nodes = set()
+    for way in root.findall("way"):
+        if way.get("id") in keep_ways:
+            keep_nodes.update(nd.get("ref") for nd in way.findall("nd"))
+    for child in list(root):
+        kept = {"relation": keep_relations, "way": keep_ways, "node": keep_nodes}.get(child.tag)
+        if kept is not None and child.get("id") not in kept:
+            root.remove(child)
+    return ET.tostring(root, encoding="utf-8", xml_declaration=True)
+
+
 def seeds_for(harness: str):
     with open(harness, encoding="utf-8") as f:
         for line in f:
@@ -91,6 +120,8 @@ def main() -> int:
                         data = av2map(data, int(value))
                     elif key == "commonroad":
                         data = commonroad(data, int(value))
+                    elif key == "lanelet2":
+                        data = lanelet2(data, int(value))
                 # Seeds from several folders can share a file name (tracks_city.csv).
                 label = os.path.relpath(path).replace("../", "").replace("/", "_")
                 with open(os.path.join(target_dir, label), "wb") as f:

@@ -24,6 +24,8 @@ namespace {
 // Bounds the memory a corrupt frame number can ask for: each track is an array over the
 // whole time line.
 constexpr std::int64_t kMaxFrame = 1'000'000;
+// Scene timestamps are int64 nanoseconds: +-9e12 ms (285 years around 1970) still fit.
+constexpr double kMaxTimestampMs = 9e12;
 
 struct Row {
   std::string track_id;
@@ -71,7 +73,8 @@ void read_rows(const std::string& path, std::optional<std::int64_t> only_case, s
       t.fail(i, c_frame, "an integral frame_id in [0, " + std::to_string(kMaxFrame) + "]");
     r.frame = static_cast<std::int64_t>(frame);
     const double ts = t.number(i, c_ts);
-    if (ts != std::floor(ts) || std::fabs(ts) > 1e15) t.fail(i, c_ts, "an integral timestamp_ms");
+    if (ts != std::floor(ts) || !(std::fabs(ts) <= kMaxTimestampMs))
+      t.fail(i, c_ts, "an integral timestamp_ms within +-9e12 (int64 nanoseconds)");
     r.timestamp_ms = static_cast<std::int64_t>(ts);
     r.label = t.text(i, c_type);
     r.position = Vec2(t.number(i, c_x), t.number(i, c_y));
@@ -119,6 +122,13 @@ Scene build_scene(const std::vector<Row>& rows, const std::string& source_path, 
   }
   const std::int64_t first = frame_time.begin()->first;
   scene.num_steps = static_cast<std::size_t>(frame_time.rbegin()->first - first + 1);
+  // Frames missing between recorded ones get times at the median step: the whole time line
+  // must still fit int64 nanoseconds (a corrupt timestamp can make the step years long).
+  const double first_ns = static_cast<double>(frame_time.begin()->second->timestamp_ms) * 1e6;
+  if (!(std::fabs(first_ns) + static_cast<double>(scene.num_steps - 1) * scene.dt * 1e9 < 9e18))
+    throw ReadError(source_path, "",
+                    "expected a time line within int64 nanoseconds, found " + std::to_string(scene.num_steps) +
+                        " frames at a median step of " + std::to_string(scene.dt) + " s");
   scene.timestamps_ns.assign(scene.num_steps, 0);
   for (std::size_t k = 0; k < scene.num_steps; ++k)
     scene.timestamps_ns[k] = frame_time.begin()->second->timestamp_ms * 1'000'000 +

@@ -165,6 +165,31 @@ TEST(InteractionChallenge, MalformedRowsNameFileLineAndColumn) {
   expect_case_error(replace_line(csv, 5, "1.0,1.0,3,300,car,3"), 5, "");
 }
 
+// Found by the interaction_csv fuzzer: timestamps are kept as int64 nanoseconds, so a
+// timestamp_ms past 9e12, or a time line that a corrupt step stretches past int64, is an
+// error, not a signed overflow.
+TEST(InteractionChallenge, TimestampsBeyondInt64NanosecondsAreErrors) {
+  const std::string csv = challenge_csv();
+  expect_case_error(replace_line(csv, 5, "1.0,1.0,3,900000000000000,car,3,2.0,10,0,0,4.5,1.8"), 5, "timestamp_ms");
+  // Steps of 8e9 s and 9e8 s, then one of a nanosecond to frame 1000000: the median step
+  // (9e8 s) over a million frames is 9e23 ns.
+  const std::string header = csv.substr(0, csv.find('\n') + 1);
+  const std::string stretched = header +
+                                "1.0,1.0,0,0,car,0,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,1.0,1,8000000000000,car,1,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,1.0,2,8900000000000,car,2,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,1.0,1000000,8900000000001,car,3,2.0,10,0,0,4.5,1.8\n";
+  const fs::path root = challenge_layout("stretched", stretched);
+  const fs::path file = root / "val" / "DR_Tiny_val.csv";
+  try {
+    read_interaction_case(file.string(), 1, nullptr, "stretched");
+    ADD_FAILURE() << "expected a ReadError";
+  } catch (const ReadError& e) {
+    EXPECT_EQ(e.file(), file.string());
+    EXPECT_NE(std::string(e.what()).find("int64 nanoseconds"), std::string::npos) << e.what();
+  }
+}
+
 // Truncations and random byte flips of a challenge file: a ReadError or a scene, never a crash.
 TEST(InteractionCorruption, TruncatedAndFlippedFilesNeverCrash) {
   const std::string csv = challenge_csv();
