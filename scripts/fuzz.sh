@@ -21,7 +21,7 @@ launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
-  -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=OFF -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
+  -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=ON -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
 targets=("$@")
 if [[ ${#targets[@]} == 0 ]]; then
   # Every target the configuration builds (fuzz/CMakeLists.txt lists them; see TORCH there).

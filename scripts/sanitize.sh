@@ -1,25 +1,35 @@
 #!/usr/bin/env bash
 # The sanitizer pass: the whole test suite built with AddressSanitizer + UndefinedBehavior-
-# Sanitizer (build-asan), then the web and work-queue tests built with ThreadSanitizer
-# (build-tsan). Exits non-zero when a build fails, a test fails or a sanitizer reports.
+# Sanitizer (stage 1: the tests without libtorch and the fuzz regressions, clang, in
+# build-fuzz; stage 2: everything, g++, in build-asan), then the web and work-queue tests
+# built with ThreadSanitizer (build-tsan). Ends with a summary of what was built, what ran and what the sanitizers
+# reported; exits non-zero when a build fails, a test fails or a sanitizer reports.
 #
 #   scripts/sanitize.sh            both passes
 #   scripts/sanitize.sh asan|tsan  one of them
 #   ASAN_TARGETS="io_tests engine_tests" scripts/sanitize.sh asan
 #                                  only those test programs (run directly, not through
 #                                  ctest): a quick pass that skips the libtorch builds
+#   TSAN_FILTER='WorkQueue*' scripts/sanitize.sh tsan
+#                                  a gtest filter for the TSan run of web_tests
 #
-# Both are cold builds with other flags than build/ (ccache helps on a rerun only): run it
-# in the background, e.g. `nohup nice -n 10 scripts/sanitize.sh > sanitize.log 2>&1 &`.
-# Suppressions (libtorch and other uninstrumented libraries only) are in scripts/sanitizers/,
-# each with the reason it is there.
-set -euo pipefail
+# Re-runnable: the build folders are kept, so a second run rebuilds only what changed.
+# Both are cold builds with other flags than build/ (ccache helps on a rerun only), at
+# -O1 -g1 (ASan's advice: fast enough to run, line numbers in every report) under
+# `nice -n ${NICE:-19}` with ${JOBS:-1} compile job(s); on a shared machine run it in the
+# background: `nohup scripts/sanitize.sh > sanitize.log 2>&1 &`. Logs of every step are in
+# build-fuzz/sanitize/, build-asan/sanitize/ and build-tsan/sanitize/. Suppressions (uninstrumented libraries
+# only) are in scripts/sanitizers/, each with the reason it is there.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-jobs=${JOBS:-2}
+jobs=${JOBS:-1}
+niceness=${NICE:-19}
 which=${1:-all}
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+flags=(-G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+       "${launcher[@]}" -DPRIME_BUILD_BENCHMARKS=OFF)
 
 # halt_on_error: the first report fails the test that caused it. Leak checking stays on.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
@@ -27,36 +37,106 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/sanitizers/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$root/scripts/sanitizers/tsan.supp"
 
+summary=()
 status=0
+note() { summary+=("$1"); echo "-- $1"; }
+# Sanitizer reports in a log: ASan/LSan/TSan headers and UBSan's "runtime error:" lines.
+reports() {
+  grep -cE '^==[0-9]+==ERROR: (AddressSanitizer|LeakSanitizer)|^WARNING: ThreadSanitizer|runtime error:' "$@" 2> /dev/null |
+    awk -F: '{s += $NF} END {print s + 0}'
+}
+
+# Runs test programs (gtest) or libFuzzer targets (over their regression inputs, -runs=0)
+# of build folder $1 directly, one log each in $logs.
+run_programs() {
+  local stage=$1 dir=$2; shift 2
+  local programs=("$@")
+  if ! nice -n "$niceness" cmake --build "$dir" -j "$jobs" --target "${programs[@]}" > "$logs/build-$stage.log" 2>&1; then
+    note "asan ($stage): build of ${programs[*]} in $dir FAILED (tail of $logs/build-$stage.log below)"
+    tail -n 30 "$logs/build-$stage.log"; status=1; return
+  fi
+  for program in "${programs[@]}"; do
+    exe=$(find "$dir" -name "$program" -type f -perm -u+x | head -n 1)
+    case $program in
+      fuzz_*_replay) name=${program#fuzz_}; nice -n "$niceness" "$exe" "fuzz/regression/${name%_replay}" > "$logs/$program.log" 2>&1 ;;
+      fuzz_*) name=${program#fuzz_}; nice -n "$niceness" "$exe" -runs=0 "fuzz/regression/$name" > "$logs/$program.log" 2>&1 ;;
+      *) nice -n "$niceness" "$exe" --gtest_brief=1 > "$logs/$program.log" 2>&1 ;;
+    esac
+    rc=$?
+    found=$(reports "$logs/$program.log")
+    line=$(grep -E '^\[  PASSED  \]|^\[  FAILED  \].*tests?, listed|^replayed|^INFO: seed corpus: files' "$logs/$program.log" | tr '\n' ' ')
+    note "asan ($stage): $program exit $rc: ${line:-no summary}; $found sanitizer report(s)"
+    if [[ $rc != 0 || $found != 0 ]]; then status=1; tail -n 40 "$logs/$program.log"; fi
+  done
+}
+
 if [[ $which == all || $which == asan ]]; then
-  echo "== ASan + UBSan: every test (build-asan)"
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
-    -DPRIME_SANITIZE=ON -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
   if [[ -n ${ASAN_TARGETS:-} ]]; then
+    echo "== ASan + UBSan: $ASAN_TARGETS (build-asan)"
+    logs=build-asan/sanitize
+    mkdir -p "$logs"
+    rm -f "$logs"/*.log
+    cmake -S . -B build-asan "${flags[@]}" -DPRIME_SANITIZE=ON > "$logs/configure.log" 2>&1
     read -r -a programs <<< "$ASAN_TARGETS"
-    cmake --build build-asan -j "$jobs" --target "${programs[@]}"
-    for program in "${programs[@]}"; do
-      exe=$(find build-asan -name "$program" -type f -perm -u+x | head -n 1)
-      echo "-- $exe"
-      case $program in
-        fuzz_*_replay) name=${program#fuzz_}; "$exe" "fuzz/regression/${name%_replay}" > /dev/null || status=1 ;;
-        *) "$exe" --gtest_brief=1 || status=1 ;;
-      esac
-    done
+    run_programs targets build-asan "${programs[@]}"
   else
-    cmake --build build-asan -j "$jobs"
-    # The browser test drives a sanitized `prime serve` too; it skips where Chromium is absent.
-    ctest --test-dir build-asan -j "$jobs" --output-on-failure || status=1
+    # Stage 1, early results: the test programs that do not link libtorch and every fuzz
+    # target over its regression inputs, built with clang in build-fuzz, the configuration
+    # of scripts/fuzz.sh (ASan + UBSan, objects shared with the fuzz runs).
+    echo "== ASan + UBSan, stage 1: engine, io and integration tests, fuzz regressions (build-fuzz, clang)"
+    logs=build-fuzz/sanitize
+    mkdir -p "$logs"
+    rm -f "$logs"/*.log
+    cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
+      -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=ON -DPRIME_BUILD_BENCHMARKS=OFF > "$logs/configure.log" 2>&1
+    quick=(engine_tests io_tests integration_tests)
+    while read -r name; do quick+=("fuzz_$name"); done < build-fuzz/fuzz/targets.txt
+    run_programs stage1 build-fuzz "${quick[@]}"
+    # Stage 2: everything (libtorch included) with g++ in build-asan, the whole suite under ctest.
+    echo "== ASan + UBSan, stage 2: every test (build-asan, g++)"
+    logs=build-asan/sanitize
+    mkdir -p "$logs"
+    rm -f "$logs"/*.log
+    cmake -S . -B build-asan "${flags[@]}" -DPRIME_SANITIZE=ON > "$logs/configure.log" 2>&1
+    if ! nice -n "$niceness" cmake --build build-asan -j "$jobs" > "$logs/build.log" 2>&1; then
+      note "asan: build FAILED (tail of $logs/build.log below)"; tail -n 30 "$logs/build.log"; status=1
+    else
+      # The browser tests drive a sanitized `prime serve` too; they skip where Chromium is absent.
+      nice -n "$niceness" ctest --test-dir build-asan -j "$jobs" --output-on-failure --timeout 1200 \
+        --output-log "$root/$logs/ctest.log" > "$logs/ctest-summary.log" 2>&1
+      rc=$?
+      found=$(reports "$logs/ctest.log")
+      line=$(grep -E 'tests passed|tests failed' "$logs/ctest-summary.log" | tail -n 1)
+      note "asan: whole suite, ctest exit $rc: ${line:-no summary line}; $found sanitizer report(s)"
+      while read -r failed; do note "   failed: $failed"; done < <(grep -E '^\s+[0-9]+ - ' "$logs/ctest-summary.log")
+      if [[ $rc != 0 || $found != 0 ]]; then status=1; fi
+    fi
   fi
 fi
+
 if [[ $which == all || $which == tsan ]]; then
   echo "== TSan: web and work-queue tests (build-tsan)"
-  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
-    -DPRIME_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" > /dev/null
-  cmake --build build-tsan -j "$jobs" --target web_tests
-  # The tests expect the repository root as working directory (../shared/data, samples/).
-  "$root/build-tsan/tests/web_tests" || status=1
+  logs=build-tsan/sanitize
+  mkdir -p "$logs"
+  rm -f "$logs"/*.log
+  cmake -S . -B build-tsan "${flags[@]}" -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
+    > "$logs/configure.log" 2>&1
+  # web_tests hold the work-queue tests too; they run the `prime` binary (built with it).
+  if ! nice -n "$niceness" cmake --build build-tsan -j "$jobs" --target web_tests > "$logs/build.log" 2>&1; then
+    note "tsan: build FAILED (tail of $logs/build.log below)"; tail -n 30 "$logs/build.log"; status=1
+  else
+    # The tests expect the repository root as working directory (../shared/data, samples/).
+    nice -n "$niceness" "$root/build-tsan/tests/web_tests" --gtest_filter="${TSAN_FILTER:-*}" > "$logs/web_tests.log" 2>&1
+    rc=$?
+    found=$(reports "$logs/web_tests.log")
+    line=$(grep -E '^\[  PASSED  \]|^\[  FAILED  \].*tests?, listed' "$logs/web_tests.log" | tr '\n' ' ')
+    note "tsan: web_tests exit $rc: ${line:-no gtest summary}; $found sanitizer report(s)"
+    if [[ $rc != 0 || $found != 0 ]]; then status=1; grep -A 30 -m 3 'WARNING: ThreadSanitizer' "$logs/web_tests.log"; fi
+  fi
 fi
-if [[ $status == 0 ]]; then echo "sanitize: clean"; else echo "sanitize: FAILED (see the reports above)"; fi
+
+echo "== sanitize summary ($(date -u +%FT%TZ), JOBS=$jobs, nice $niceness)"
+printf '%s\n' "${summary[@]}"
+if [[ $status == 0 ]]; then echo "sanitize: clean"; else echo "sanitize: FAILED (see the reports above and the logs named)"; fi
 exit $status
