@@ -1,5 +1,6 @@
 #include "web/failure_jobs.h"
 
+#include "pipeline/cancellation.h"
 #include "web/api_error.h"
 
 #include <algorithm>
@@ -22,11 +23,13 @@ struct FailureJobs::Job {
   std::string state = "running";  // running (queued or scanning), done, failed, cancelled
   std::string error;
   pipeline::FailureScan scan;
+  bool limited = false;  // stopped at limits.max_failure_samples
   double elapsed_ms = 0.0;
 };
 
-FailureJobs::FailureJobs(const io::DatasetIndex& index, const pipeline::Forecaster* prime, std::size_t max_jobs)
-    : index_(index), prime_(prime), max_jobs_(max_jobs) {}
+FailureJobs::FailureJobs(const io::DatasetIndex& index, const pipeline::Forecaster* prime, std::size_t max_jobs,
+                         const RequestLimits& limits)
+    : index_(index), prime_(prime), max_jobs_(max_jobs), limits_(limits) {}
 
 FailureJobs::~FailureJobs() { stop(); }
 
@@ -47,6 +50,13 @@ json FailureJobs::start(const FailureJobRequest& request, const SubmitTask& subm
     if (job->key == request.key && job->state != "failed" && job->state != "cancelled")
       return {{"job", id}, {"reused", true}, {"state", job->state}};
   }
+  // limits.max_running_failure_jobs: each scan holds a worker for its whole run.
+  const auto unfinished = static_cast<std::size_t>(
+      std::count_if(jobs_.begin(), jobs_.end(), [](const auto& entry) { return !entry.second->finished.load(); }));
+  if (unfinished >= limits_.max_running_failure_jobs)
+    throw ApiError(503, "a failure scan is already running (at most " + std::to_string(limits_.max_running_failure_jobs) +
+                            " at once, limits.max_running_failure_jobs); retry when it is done",
+                   "metric");
   if (jobs_.size() >= max_jobs_) {
     // Evict the oldest finished job; when all of them still run the server is busy.
     auto victim = std::find_if(order_.begin(), order_.end(), [&](const std::string& id) { return jobs_[id]->finished.load(); });
@@ -77,16 +87,30 @@ json FailureJobs::start(const FailureJobRequest& request, const SubmitTask& subm
 }
 
 void FailureJobs::run(const std::shared_ptr<Job>& job, const ParamSet& params) {
+  // limits.failure_job_time_s from the job's start; limits.max_failure_samples per scan.
+  const pipeline::Cancellation budget(
+      job->started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits_.failure_job_time_s)));
   pipeline::FailureScanHooks hooks;
-  hooks.stop = [&] { return stopping_.load(); };
+  hooks.stop = [&] { return stopping_.load() || budget.requested(); };
   hooks.on_sample = [&](const pipeline::FailureRow*) { ++job->samples_done; };
   hooks.on_scene = [&] { ++job->scenes_done; };
+  pipeline::SampleFilter filter;
+  filter.limit = limits_.max_failure_samples;
   try {
     pipeline::FailureScan scan =
-        pipeline::scan_failures(index_, {}, pipeline::RunSettings::from(params), *job->metric, prime_, hooks);
+        pipeline::scan_failures(index_, filter, pipeline::RunSettings::from(params), *job->metric, prime_, hooks);
     std::lock_guard lock(job->mutex);
     job->scan = std::move(scan);
-    job->state = stopping_ ? "cancelled" : "done";
+    job->limited = job->samples_done.load() >= limits_.max_failure_samples;
+    if (stopping_) {
+      job->state = "cancelled";
+    } else if (budget.requested()) {
+      job->state = "cancelled";
+      job->error = "ran longer than " + std::to_string(limits_.failure_job_time_s) +
+                   " s (limits.failure_job_time_s); the rows scored so far are kept";
+    } else {
+      job->state = "done";
+    }
   } catch (const std::exception& e) {
     std::lock_guard lock(job->mutex);
     job->state = "failed";
@@ -131,7 +155,8 @@ json FailureJobs::report(const std::string& id) const {
     const auto& rows = job->scan.rows;
     out["summary"] = {{"samples", rows.size()}, {"skipped", job->scan.skipped}, {"above_threshold", above},
                       {"mean", rows.empty() ? 0.0 : sum / static_cast<double>(rows.size())},
-                      {"elapsed_ms", job->elapsed_ms}, {"scenes", job->scan.walk.scenes_json()},
+                      {"elapsed_ms", job->elapsed_ms}, {"limited", job->limited},
+                      {"max_samples", limits_.max_failure_samples}, {"scenes", job->scan.walk.scenes_json()},
                       {"samples_failed", job->scan.walk.samples_failed_json()}};
     out["worst"] = worst;
   }

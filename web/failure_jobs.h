@@ -5,6 +5,7 @@
 #include "io/dataset.h"
 #include "params/param_spec.h"
 #include "pipeline/failure_scan.h"
+#include "web/limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -32,8 +33,10 @@ struct FailureJobRequest {
 
 class FailureJobs {
  public:
-  // index and prime (the model-backed PRIME forecaster, or null) outlive the jobs.
-  FailureJobs(const io::DatasetIndex& index, const pipeline::Forecaster* prime, std::size_t max_jobs);
+  // index and prime (the model-backed PRIME forecaster, or null) outlive the jobs. limits:
+  // samples per scan, scans at once and run time (web/limits.h).
+  FailureJobs(const io::DatasetIndex& index, const pipeline::Forecaster* prime, std::size_t max_jobs,
+              const RequestLimits& limits = {});
   ~FailureJobs();
 
   nlohmann::json start(const FailureJobRequest& request, const SubmitTask& submit);
@@ -48,6 +51,7 @@ class FailureJobs {
   const io::DatasetIndex& index_;
   const pipeline::Forecaster* prime_;
   std::size_t max_jobs_;
+  RequestLimits limits_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Job>> jobs_;
   std::vector<std::string> order_;

@@ -313,15 +313,23 @@ struct Server::Impl {
         static_files(options.static_root),
         queue(options.workers, options.queue) {}
 
-  // Runs fn on a worker of the bounded queue and waits for it; a full queue is a 503.
+  // Runs fn on a worker of the bounded queue and waits for it; a full queue is a 503. The
+  // request's time budget (limits.request_time_s) runs from here: past it the answer is a
+  // 504 at once, and the work is cancelled at its next check point, or dropped unrun when
+  // it is still waiting. fn therefore owns copies of what it reads (the HTTP thread may
+  // have answered and moved on when it runs).
   template <typename Result>
-  Result on_worker(std::function<Result(std::size_t)> fn) {
+  Result on_worker(std::function<Result(std::size_t, const pipeline::Cancellation&)> fn) {
+    const double budget_s = options.workbench.limits.request_time_s;
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
+    auto cancellation = std::make_shared<pipeline::Cancellation>(deadline);
     auto promise = std::make_shared<std::promise<Result>>();
     std::future<Result> result = promise->get_future();
-    const bool accepted = queue.try_submit([this, promise, fn = std::move(fn)](std::size_t worker) {
+    const bool accepted = queue.try_submit([this, promise, cancellation, fn = std::move(fn)](std::size_t worker) {
       try {
         if (options.before_work) options.before_work();
-        promise->set_value(fn(worker));
+        cancellation->check("it reached a worker");
+        promise->set_value(fn(worker, *cancellation));
       } catch (...) {
         promise->set_exception(std::current_exception());
       }
@@ -330,8 +338,19 @@ struct Server::Impl {
       throw ApiError(503, "busy: " + std::to_string(queue.workers()) + " workers and " +
                               std::to_string(queue.waiting_slots()) + " waiting slots are taken; retry shortly",
                      "");
+    const auto timed_out = [&] {
+      cancellation->cancel();
+      char budget[32];
+      std::snprintf(budget, sizeof budget, "%g", budget_s);
+      return ApiError(504, std::string("the request ran past its time budget of ") + budget +
+                               " s (limits.request_time_s) and was cancelled",
+                      "");
+    };
+    if (result.wait_until(deadline) != std::future_status::ready) throw timed_out();
     try {
       return result.get();
+    } catch (const pipeline::Cancelled&) {
+      throw timed_out();
     } catch (const std::future_error&) {
       throw ApiError(503, "the server is shutting down", "");
     }
@@ -424,6 +443,7 @@ struct Server::Impl {
                json health = workbench.health();
                health["queue"] = {{"workers", queue.workers()}, {"waiting_slots", queue.waiting_slots()},
                                   {"waiting", queue.waiting()}};
+               health["limits"] = limits_json(options.workbench.limits);
                send_json(res, 200, health.dump());
              }));
     http.Get("/api/params", route([this](const httplib::Request&, httplib::Response& res) {
@@ -433,12 +453,14 @@ struct Server::Impl {
     // summarised already is answered at once).
     http.Get("/api/scenes", route([this](const httplib::Request& req, httplib::Response& res) {
                if (const auto page = workbench.cached_scenes(req.params)) return send_json(res, 200, page->dump());
-               send_json(res, 200, on_worker<std::string>([this, &req](std::size_t) { return workbench.scenes(req.params).dump(); }));
+               send_json(res, 200, on_worker<std::string>([this, query = req.params](std::size_t, const pipeline::Cancellation&) {
+                           return workbench.scenes(query).dump();
+                         }));
              }));
     http.Get(R"(/api/scenes/([^/]+))", route([this](const httplib::Request& req, httplib::Response& res) {
                const std::string id = req.matches[1].str();
                send_json(res, 200, *on_worker<std::shared_ptr<const std::string>>(
-                                       [this, &id](std::size_t) { return workbench.scene_json(id); }));
+                                       [this, id](std::size_t, const pipeline::Cancellation&) { return workbench.scene_json(id); }));
              }));
     http.Post("/api/predict", route([this](const httplib::Request& req, httplib::Response& res) {
                 const PredictRequest request = workbench.parse_predict(req.body);
@@ -446,7 +468,9 @@ struct Server::Impl {
                 const bool cached = document != nullptr;
                 if (!document)
                   document = on_worker<std::shared_ptr<const std::string>>(
-                      [this, &request](std::size_t) { return workbench.predict(request); });
+                      [this, request](std::size_t, const pipeline::Cancellation& cancellation) {
+                        return workbench.predict(request, &cancellation);
+                      });
                 res.set_header("X-Prime-Cache", cached ? "hit" : "miss");
                 send_json(res, 200, *document);
               }));
@@ -456,7 +480,9 @@ struct Server::Impl {
                  auto payload = workbench.cached_figure(request);
                  if (!payload)
                    payload = on_worker<std::shared_ptr<const Payload>>(
-                       [this, &request](std::size_t worker) { return workbench.figure(request, worker); });
+                       [this, request](std::size_t worker, const pipeline::Cancellation& cancellation) {
+                         return workbench.figure(request, worker, &cancellation);
+                       });
                  res.status = 200;
                  res.set_content(payload->body, payload->content_type.c_str());
                }));

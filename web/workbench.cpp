@@ -337,7 +337,7 @@ Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(st
     impl_->prime.emplace(std::vector<std::string>{"prime"},
                          pipeline::MethodModels{impl_->options.model.get(), &impl_->model_mutex});
   impl_->failure_jobs = std::make_unique<FailureJobs>(impl_->index, impl_->prime ? &impl_->prime->at("prime") : nullptr,
-                                                      impl_->options.max_jobs);
+                                                      impl_->options.max_jobs, impl_->options.limits);
   json list = json::array(), groups = json::array();
   for (const auto& spec : all_param_specs()) {
     const std::string group = spec.name.substr(0, spec.name.find('.'));
@@ -497,13 +497,17 @@ std::shared_ptr<const std::string> Workbench::cached_prediction(const PredictReq
   return impl_->predictions.find(request.cache_key);
 }
 
-std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& request) {
+std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& request,
+                                                     const pipeline::Cancellation* cancellation) {
   if (auto hit = impl_->predictions.find(request.cache_key)) return hit;
   const auto start = Clock::now();
+  pipeline::check_cancelled(cancellation, "loading the scene");
   const auto scene = impl_->scene(request.scene);
   const PredictionSample sample =
       sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
+  pipeline::check_cancelled(cancellation, "generating candidates");
   const CandidateSet set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
+  pipeline::check_cancelled(cancellation, "scoring the candidates");
   const MetricSettings metric_settings = MetricSettings::from(request.params);
   const auto oracle_result = oracle(set, *scene, sample, metric_settings.miss_threshold_m);
   const io::StateDetail detail = request.states == StateDetailRequest::All        ? io::StateDetail::All
@@ -542,7 +546,9 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   }
   double evaluator_ms = 0.0;
   const PredictSettings predict_settings = PredictSettings::from(request.params);
+  pipeline::check_cancelled(cancellation, "running the evaluator");
   const auto prediction = impl_->run_model(*scene, sample, set, predict_settings, evaluator_ms);
+  pipeline::check_cancelled(cancellation, "writing the answer");
   out["prediction"] = nullptr;
   out["metrics"] = nullptr;
   if (prediction) {
@@ -623,9 +629,11 @@ FigureRequest Workbench::parse_figure(const QueryParams& query, FigureFormat for
   if (const auto size = query_value(query, "size")) {
     const auto x = size->find('x');
     if (x == std::string::npos) throw ApiError(400, "size expects WxH, e.g. 1024x768", "size");
-    request.width_px = static_cast<int>(parse_count(size->substr(0, x), "size", 4096));
-    request.height_px = static_cast<int>(parse_count(size->substr(x + 1), "size", 4096));
-    if (request.width_px < 1 || request.height_px < 1) throw ApiError(400, "size: each side must lie in 1..4096", "size");
+    const RequestLimits& limits = impl_->options.limits;
+    const auto side = static_cast<std::size_t>(limits.max_figure_side_px);
+    request.width_px = static_cast<int>(parse_count(size->substr(0, x), "size", side));
+    request.height_px = static_cast<int>(parse_count(size->substr(x + 1), "size", side));
+    check_figure_size(limits, request.width_px, request.height_px);
   }
   if (const auto view = query_value(query, "view"); view && *view != "auto") {
     std::vector<double> parts;
@@ -660,8 +668,10 @@ std::shared_ptr<const Payload> Workbench::cached_figure(const FigureRequest& req
   return impl_->figures.find(request.cache_key);
 }
 
-std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker) {
+std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker,
+                                                 const pipeline::Cancellation* cancellation) {
   if (auto hit = impl_->figures.find(request.cache_key)) return hit;
+  pipeline::check_cancelled(cancellation, "loading the scene");
   const auto scene = impl_->scene(request.scene);
   const PredictionSample sample = sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
   figures::FigureOptions options;
@@ -681,6 +691,7 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
     set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
   std::vector<figures::SelectedTrajectory> selected;
   if (wants_selected && set) {
+    pipeline::check_cancelled(cancellation, "running the evaluator");
     double ms = 0.0;
     if (const auto prediction = impl_->run_model(*scene, sample, *set, PredictSettings::from(request.params), ms)) {
       for (const auto& t : prediction->trajectories) {
@@ -691,12 +702,14 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
       }
     }
   }
+  pipeline::check_cancelled(cancellation, "building the figure");
   render::Figure figure;
   try {
     figure = figures::build_figure(*scene, sample, set ? &*set : nullptr, selected, options);
   } catch (const std::invalid_argument& e) {
     throw ApiError(400, e.what(), "layers");
   }
+  pipeline::check_cancelled(cancellation, "drawing the figure");
   auto payload = std::make_shared<Payload>();
   if (request.format == FigureFormat::Svg) {
     payload->body = render::render_svg(figure);

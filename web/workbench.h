@@ -8,7 +8,9 @@
 // This header stays free of Eigen and the engine's geometry, so the translation unit that
 // includes httplib.h (whose <resolv.h> breaks Eigen) can include it.
 #include "params/param_spec.h"
+#include "pipeline/cancellation.h"
 #include "web/api_error.h"
+#include "web/limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -35,6 +37,7 @@ struct WorkbenchOptions {
   std::size_t result_cache = 128;          // predict answers and figures kept
   std::size_t render_workers = 2;          // one PNG context per worker index
   std::size_t max_jobs = 8;                // failure jobs kept (finished ones are evicted first)
+  RequestLimits limits;                    // what one request may ask for (web/limits.h)
 };
 
 // Query parameters as the HTTP layer decoded them; a name may repeat ("param").
@@ -94,12 +97,16 @@ class Workbench {
 
   PredictRequest parse_predict(const std::string& body) const;
   std::shared_ptr<const std::string> cached_prediction(const PredictRequest& request);
-  std::shared_ptr<const std::string> predict(const PredictRequest& request);
+  // cancellation: checked between the stages; a cancelled request throws
+  // pipeline::Cancelled and caches nothing.
+  std::shared_ptr<const std::string> predict(const PredictRequest& request,
+                                             const pipeline::Cancellation* cancellation = nullptr);
 
   FigureRequest parse_figure(const QueryParams& query, FigureFormat format) const;
   std::shared_ptr<const Payload> cached_figure(const FigureRequest& request);
   // worker: the index of the queue worker running this (its own PNG context).
-  std::shared_ptr<const Payload> figure(const FigureRequest& request, std::size_t worker);
+  std::shared_ptr<const Payload> figure(const FigureRequest& request, std::size_t worker,
+                                        const pipeline::Cancellation* cancellation = nullptr);
 
   // body: {metric?, threshold?, params?: {name: value}}. Starts the failure job for them as
   // one task of the work queue (submit; a full queue is a 503) or returns the one already
