@@ -4,10 +4,10 @@
 
 namespace prime::web {
 
-WorkQueue::WorkQueue(std::size_t workers, std::size_t waiting_slots) : waiting_slots_(waiting_slots) {
-  const std::size_t count = std::max<std::size_t>(1, workers);
-  threads_.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) threads_.emplace_back([this, i] { run(i); });
+WorkQueue::WorkQueue(std::size_t workers, std::size_t waiting_slots)
+    : waiting_slots_(waiting_slots), worker_count_(std::max<std::size_t>(1, workers)) {
+  threads_.reserve(worker_count_);
+  for (std::size_t i = 0; i < worker_count_; ++i) threads_.emplace_back([this, i] { run(i); });
 }
 
 WorkQueue::~WorkQueue() { stop(); }
@@ -28,6 +28,7 @@ std::size_t WorkQueue::waiting() const {
 }
 
 void WorkQueue::stop() {
+  std::lock_guard one_at_a_time(stop_mutex_);
   std::deque<Task> dropped;
   {
     std::lock_guard lock(mutex_);

@@ -26,10 +26,11 @@ class WorkQueue {
   // False when every waiting slot is taken or the queue is stopping.
   bool try_submit(Task task);
   // Finishes the running tasks, drops the waiting ones (their owners see them destroyed
-  // unrun) and joins the workers. Idempotent.
+  // unrun) and joins the workers. Idempotent, and safe from several threads at once (the
+  // server's run thread and its destructor both stop it).
   void stop();
 
-  std::size_t workers() const { return threads_.size(); }
+  std::size_t workers() const { return worker_count_; }
   std::size_t waiting_slots() const { return waiting_slots_; }
   std::size_t waiting() const;
 
@@ -37,6 +38,8 @@ class WorkQueue {
   void run(std::size_t worker);
 
   std::size_t waiting_slots_;
+  std::size_t worker_count_;
+  std::mutex stop_mutex_;  // one stop() joins the workers; the others wait for it
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Task> tasks_;
