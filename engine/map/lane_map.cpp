@@ -162,9 +162,9 @@ void LaneMap::build_index() {
       // into 2000 segments of 600 m once filled 7 M cells).
       bool placed = false;
       for (std::size_t level = 0; level < kLevels && !placed; ++level) {
-        const double inv = 1.0 / level_cell_size(level);
-        const double fx0 = std::floor(std::min(a.x(), b.x()) * inv), fx1 = std::floor(std::max(a.x(), b.x()) * inv);
-        const double fy0 = std::floor(std::min(a.y(), b.y()) * inv), fy1 = std::floor(std::max(a.y(), b.y()) * inv);
+        const double size = level_cell_size(level);
+        const double fx0 = std::floor(std::min(a.x(), b.x()) / size), fx1 = std::floor(std::max(a.x(), b.x()) / size);
+        const double fy0 = std::floor(std::min(a.y(), b.y()) / size), fy1 = std::floor(std::max(a.y(), b.y()) / size);
         if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= kMaxCellsPerSegment) || !within_cell_range(fx0, fx1, fy0, fy1))
           continue;
         const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
@@ -197,19 +197,7 @@ std::vector<LaneHit> LaneMap::lanes_within(const Vec2& p, double radius) const {
     auto [slot, inserted] = best.try_emplace(e.lane, d, e.segment);
     if (!inserted && d < slot->second.first) slot->second = {d, e.segment};
   };
-  for (std::size_t level = 0; level < kLevels; ++level) {
-    const double inv = 1.0 / level_cell_size(level);
-    const double fx0 = std::floor((p.x() - radius) * inv), fx1 = std::floor((p.x() + radius) * inv);
-    const double fy0 = std::floor((p.y() - radius) * inv), fy1 = std::floor((p.y() + radius) * inv);
-    // Absurd radius (or a point too far out for int64 cell numbers): refuse, do not hang.
-    // Checked on the finest level even when it is empty, so the answer does not depend on
-    // where the map's segments happen to lie.
-    if (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= 1e6) || !within_cell_range(fx0, fx1, fy0, fy1)) {
-      if (level == 0) return {};
-      continue;
-    }
-    const auto& grid = grids_[level];
-    if (grid.empty()) continue;
+  const auto visit_cells = [&](const auto& grid, double fx0, double fx1, double fy0, double fy1) {
     const auto x0 = static_cast<std::int64_t>(fx0), x1 = static_cast<std::int64_t>(fx1);
     const auto y0 = static_cast<std::int64_t>(fy0), y1 = static_cast<std::int64_t>(fy1);
     for (auto cx = x0; cx <= x1; ++cx) {
@@ -219,6 +207,19 @@ std::vector<LaneHit> LaneMap::lanes_within(const Vec2& p, double radius) const {
         for (const CellEntry& e : it->second) consider(e);
       }
     }
+  };
+  for (std::size_t level = 0; level < kLevels; ++level) {
+    // Most maps use one or two levels; the finest is always computed, for the check below.
+    if (level > 0 && grids_[level].empty()) continue;
+    const double size = level_cell_size(level);
+    const double fx0 = std::floor((p.x() - radius) / size), fx1 = std::floor((p.x() + radius) / size);
+    const double fy0 = std::floor((p.y() - radius) / size), fy1 = std::floor((p.y() + radius) / size);
+    // Absurd radius (or a point too far out for int64 cell numbers): refuse, do not hang.
+    // Decided on the finest level whether or not it holds segments, so the answer does not
+    // depend on where the map's segments lie; coarser levels then have fewer, smaller cells.
+    if (level == 0 && (!((fx1 - fx0 + 1.0) * (fy1 - fy0 + 1.0) <= 1e6) || !within_cell_range(fx0, fx1, fy0, fy1)))
+      return {};
+    if (!grids_[level].empty()) visit_cells(grids_[level], fx0, fx1, fy0, fy1);
   }
   for (const CellEntry& e : long_segments_) consider(e);
   std::vector<LaneHit> hits;
