@@ -11,9 +11,10 @@ out="$run_dir/$name"
 mkdir -p "$out/corpus" "$out/artifacts" "$seeds/$name"
 log="$out/fuzz.log"
 # -rss_limit_mb / -malloc_limit_mb: a reader that allocates GBs for a small input is a
-# finding too. -timeout: one input may not take 10 s.
+# finding too. -timeout: one input may not take FUZZ_TIMEOUT (10) s of wall-clock time;
+# raise it on a machine so loaded that a nice-19 process waits seconds for the CPU.
 "$program" "$out/corpus" "$seeds/$name" "$regression" -max_total_time="$seconds" -runs="$runs" \
-  -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 \
+  -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout="${FUZZ_TIMEOUT:-10}" -print_final_stats=1 \
   -artifact_prefix="$out/artifacts/" > "$log" 2>&1 || true
 execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
 rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)

@@ -4,12 +4,14 @@
 --                      full generator run on a worker, so the bounded queue fills and the
 --                      server answers the documented 503 + Retry-After when it is full
 --   figures            SVG and small PNG renders, some cached, some with varied views
---   failure jobs       /api/failures with a few thresholds (started once, then reused) and
---                      polls of /api/jobs/ID
+--   failure jobs       POST /api/failures with a few thresholds (started once, then reused;
+--                      while one scan runs another is the documented 503 of
+--                      limits.max_running_failure_jobs) and polls of /api/jobs/job-1, the job
+--                      the runner starts before the load
 --   static files       the page and its scripts, /api/health, /api/params, /api/scenes
 -- PRIME_SCENES (comma separated scene ids) comes from the runner. Every response status is
 -- counted per thread and summed in done(): 200 and 202 are expected, 503 is the documented
--- "busy", anything else is an error.
+-- "busy" and 504 the documented answer past limits.request_time_s; anything else is an error.
 
 local scenes = {}
 for id in string.gmatch(os.getenv("PRIME_SCENES") or "", "[^,]+") do scenes[#scenes + 1] = id end
@@ -57,7 +59,8 @@ local mix = {
   { "figure_png", 5, function()
       return wrk.format("GET", string.format("/api/figure.png?scene=%s&size=320x240&png-level=1", pick(scenes))) end },
   { "failures", 3, function()
-      return wrk.format("GET", string.format("/api/failures?metric=oracleFDE&threshold=%s", pick({ "1", "2", "4" }))) end },
+      return wrk.format("POST", "/api/failures", json_headers,
+                        string.format('{"metric": "oracleFDE", "threshold": %s}', pick({ "1", "2", "4" }))) end },
   { "job_poll", 5, function() return wrk.format("GET", "/api/jobs/job-1") end },
   { "static", 15, function() return wrk.format("GET", pick({ "/", "/app.js", "/style.css", "/scene_view.js", "/api.js" })) end },
   { "api_light", 10, function()
@@ -90,7 +93,7 @@ function done(summary, latency, requests)
   local unexpected = 0
   local lines = {}
   for s, n in pairs(total_status) do
-    if s ~= 200 and s ~= 202 and s ~= 503 then unexpected = unexpected + n end
+    if s ~= 200 and s ~= 202 and s ~= 503 and s ~= 504 then unexpected = unexpected + n end
     lines[#lines + 1] = string.format("status %d %d", s, n)
   end
   table.sort(lines)

@@ -8,7 +8,8 @@
 # Starts `prime serve --host 127.0.0.1 --port 0` (a free port), runs wrk with mix.lua
 # (cached and uncached predicts with varied parameters, figures, failure jobs, static files)
 # and prints a table: requests, statuses (200/202 expected, 503 the documented "busy"
-# answer of a full queue, anything else an error), p50/p99 latency. The soak runs the same
+# answer of a full queue or of a second failure scan, 504 the documented answer past the
+# request time budget, anything else an error), p50/p99 latency, and the machine's load. The soak runs the same
 # mix at --soak-connections for --soak seconds, samples the server's resident memory every
 # 10 s, and says whether it stops growing after warm-up (the first fifth, at least 60 s):
 # the samples after it must vary by less than 10 %. The server is stopped at the end (or
@@ -60,6 +61,8 @@ export PRIME_SCENES=$scenes
 rss_mb() { awk '/^VmRSS/ {printf "%.1f", $2 / 1024}' "/proc/$server_pid/status"; }
 echo "prime serve at $url (pid $server_pid, $(head -n 1 "$work/serve.out" | sed 's/.*(//; s/)$//'))"
 echo "scenes in the mix: $scenes"
+# The failure job the mix polls (job-1); the mix's own POSTs reuse it or start the others.
+curl -sf -H 'Content-Type: application/json' -d '{"metric": "oracleFDE", "threshold": 1}' "$base/api/failures" > /dev/null
 echo "resident memory at start: $(rss_mb) MB"
 
 # Prints the wrk summary of one phase as a table; returns 1 on unexpected statuses.
@@ -74,7 +77,7 @@ table() {
       printf "|------------------------------------|--------------|\n"
       printf "| %-34s | %12s |\n", "requests", v["requests"]
       printf "| %-34s | %12s |\n", "requests/s", v["rps"]
-      for (s in st) printf "| %-34s | %12s |\n", "status " s (s == 503 ? " (busy, documented)" : (s == 200 || s == 202 ? "" : " (ERROR)")), st[s]
+      for (s in st) printf "| %-34s | %12s |\n", "status " s (s == 503 ? " (busy, documented)" : s == 504 ? " (time budget, documented)" : (s == 200 || s == 202 ? "" : " (ERROR)")), st[s]
       printf "| %-34s | %12s |\n", "unexpected statuses", v["unexpected"]
       printf "| %-34s | %12s |\n", "socket errors", v["socket_errors"]
       printf "| %-34s | %12s |\n", "latency p50 (ms)", v["latency_p50_ms"]
@@ -87,11 +90,17 @@ table() {
 }
 
 status=0
-# --timeout: a request may take long (an uncached predict waits for a worker) but not forever.
-wrk -t 2 -c "$connections" -d "${load_s}s" --timeout 30s -s bench/load/mix.lua "$base" > "$work/load.txt" 2>&1 ||
-  { cat "$work/load.txt"; exit 2; }
+# --timeout: above the server's request budget (limits.request_time_s, 30 s), whose 504
+# must arrive first; anything slower is a socket timeout, an error.
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+wrk -t 2 -c "$connections" -d "${load_s}s" --timeout 40s -s bench/load/mix.lua "$base" > "$work/load.txt" 2>&1 &
+wrk_pid=$!
+rss_during=()
+while kill -0 "$wrk_pid" 2> /dev/null; do rss_during+=("$(rss_mb)"); sleep "$interval"; done
+wait "$wrk_pid" || { cat "$work/load.txt"; exit 2; }
 table "$work/load.txt" "== load: ${load_s} s, ${connections} connections, 2 wrk threads" || status=1
-echo "resident memory after the load: $(rss_mb) MB"
+echo "resident memory during the load, every ${interval} s: ${rss_during[*]} MB; after it: $(rss_mb) MB"
+echo "machine load average (1/5/15 min) before: $load_before, after: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
 
 # What the caches may hold: their declared sizes are entry counts (WorkbenchOptions:
 # scene_cache 16 scenes, result_cache 128 predict answers and 128 figures); in MB that is
@@ -109,7 +118,7 @@ if [[ $soak_s -gt 0 ]]; then
   warmup=$(( soak_s / 5 > 60 ? soak_s / 5 : 60 ))
   echo
   echo "== soak: ${soak_s} s at ${soak_connections} connections, resident memory every ${interval} s (warm-up ${warmup} s)"
-  wrk -t 2 -c "$soak_connections" -d "${soak_s}s" --timeout 30s -s bench/load/mix.lua "$base" > "$work/soak.txt" 2>&1 &
+  wrk -t 2 -c "$soak_connections" -d "${soak_s}s" --timeout 40s -s bench/load/mix.lua "$base" > "$work/soak.txt" 2>&1 &
   wrk_pid=$!
   : > "$work/rss.txt"
   start=$(date +%s)
@@ -122,6 +131,7 @@ if [[ $soak_s -gt 0 ]]; then
   done
   wait "$wrk_pid" || { cat "$work/soak.txt"; exit 2; }
   table "$work/soak.txt" "== soak traffic" || status=1
+  echo "machine load average (1/5/15 min) after the soak: $(cut -d' ' -f1-3 /proc/loadavg)"
   awk -v warmup="$warmup" '
     $1 >= warmup { n++; t[n] = $1; m[n] = $2; if (n == 1 || $2 < lo) lo = $2; if (n == 1 || $2 > hi) hi = $2 }
     END {
