@@ -21,9 +21,12 @@ rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
 cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
 ft=$(grep -o 'ft: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
 corpus=$(ls "$out/corpus" | wc -l)
-crashes=$(ls "$out/artifacts" | wc -l)
-printf '%-22s execs %10s  exec/s %7s  cov %6s  ft %7s  corpus %5s  crashes %s\n' \
-  "$name" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corpus" "$crashes"
+# slow-unit-* files are inputs over libFuzzer's report threshold that still finished within
+# -timeout: listed, not findings (wall-clock time on a loaded machine says little).
+crashes=$(ls "$out/artifacts" | grep -vc '^slow-unit-' || true)
+slow=$(ls "$out/artifacts" | grep -c '^slow-unit-' || true)
+printf '%-22s execs %10s  exec/s %7s  cov %6s  ft %7s  corpus %5s  crashes %s  slow units %s\n' \
+  "$name" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corpus" "$crashes" "$slow"
 if [ "$crashes" -gt 0 ] || [ -z "$execs" ]; then
   echo "  findings in $out/artifacts; log $log:"
   grep -E 'ERROR|SUMMARY|uncaught|terminate|abort|==[0-9]+==' "$log" | head -n 8 | sed 's/^/  /'
