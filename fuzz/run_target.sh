@@ -11,18 +11,22 @@ out="$run_dir/$name"
 mkdir -p "$out/corpus" "$out/artifacts" "$seeds/$name"
 log="$out/fuzz.log"
 # -rss_limit_mb / -malloc_limit_mb: a reader that allocates GBs for a small input is a
-# finding too. -timeout: one input may not take 10 s.
+# finding too. -timeout: one input may not take FUZZ_TIMEOUT (10) s of wall-clock time;
+# raise it on a machine so loaded that a nice-19 process waits seconds for the CPU.
 "$program" "$out/corpus" "$seeds/$name" "$regression" -max_total_time="$seconds" -runs="$runs" \
-  -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 \
+  -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout="${FUZZ_TIMEOUT:-10}" -print_final_stats=1 \
   -artifact_prefix="$out/artifacts/" > "$log" 2>&1 || true
 execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
 rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
 cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
 ft=$(grep -o 'ft: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
 corpus=$(ls "$out/corpus" | wc -l)
-crashes=$(ls "$out/artifacts" | wc -l)
-printf '%-22s execs %10s  exec/s %7s  cov %6s  ft %7s  corpus %5s  crashes %s\n' \
-  "$name" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corpus" "$crashes"
+# slow-unit-* files are inputs over libFuzzer's report threshold that still finished within
+# -timeout: listed, not findings (wall-clock time on a loaded machine says little).
+crashes=$(ls "$out/artifacts" | grep -vc '^slow-unit-' || true)
+slow=$(ls "$out/artifacts" | grep -c '^slow-unit-' || true)
+printf '%-22s execs %10s  exec/s %7s  cov %6s  ft %7s  corpus %5s  crashes %s  slow units %s\n' \
+  "$name" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corpus" "$crashes" "$slow"
 if [ "$crashes" -gt 0 ] || [ -z "$execs" ]; then
   echo "  findings in $out/artifacts; log $log:"
   grep -E 'ERROR|SUMMARY|uncaught|terminate|abort|==[0-9]+==' "$log" | head -n 8 | sed 's/^/  /'

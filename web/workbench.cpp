@@ -176,7 +176,7 @@ Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(st
     impl_->prime.emplace(std::vector<std::string>{"prime"},
                          pipeline::MethodModels{impl_->options.model.get(), &impl_->model_mutex});
   impl_->failure_jobs = std::make_unique<FailureJobs>(impl_->index, impl_->prime ? &impl_->prime->at("prime") : nullptr,
-                                                      impl_->options.max_jobs);
+                                                      impl_->options.max_jobs, impl_->options.limits);
   json list = json::array(), groups = json::array();
   for (const auto& spec : all_param_specs()) {
     const std::string group = spec.name.substr(0, spec.name.find('.'));
@@ -288,15 +288,19 @@ std::shared_ptr<const std::string> Workbench::cached_prediction(const PredictReq
   return impl_->predictions.find(request.cache_key);
 }
 
-std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& request) {
+std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& request,
+                                                     const pipeline::Cancellation* cancellation) {
   if (auto hit = impl_->predictions.find(request.cache_key)) return hit;
   const auto start = Clock::now();
+  pipeline::check_cancelled(cancellation, "loading the scene");
   // Samples live on the benchmark's grid, as `prime eval` cuts them (the raw recording may be 25 Hz).
   const auto scene = impl_->grid_scene(request.scene);
   const PredictionSample sample =
       sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
+  pipeline::check_cancelled(cancellation, "generating candidates");
   const CandidateSet set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
   check_budget(set, request, impl_->options.budget);
+  pipeline::check_cancelled(cancellation, "scoring the candidates");
   const MetricSettings metric_settings = MetricSettings::from(request.params);
   const auto oracle_result = oracle(set, *scene, sample, metric_settings.miss_threshold_m);
   const io::StateDetail detail = request.states == StateDetailRequest::All        ? io::StateDetail::All
@@ -329,7 +333,9 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   }
   double evaluator_ms = 0.0;
   const PredictSettings predict_settings = PredictSettings::from(request.params);
+  pipeline::check_cancelled(cancellation, "running the evaluator");
   const auto prediction = impl_->run_model(*scene, sample, set, predict_settings, evaluator_ms);
+  pipeline::check_cancelled(cancellation, "writing the answer");
   out["prediction"] = nullptr;
   out["metrics"] = nullptr;
   if (prediction) {
@@ -390,6 +396,7 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
 FigureRequest Workbench::parse_figure(const QueryParams& query, FigureFormat format) const {
   FigureRequest request = parse_figure_request(query, format, impl_->defaults, impl_->options.model != nullptr);
   impl_->entry(request.scene, "scene");
+  check_figure_size(impl_->options.limits, request.width_px, request.height_px);
   return request;
 }
 
@@ -397,8 +404,10 @@ std::shared_ptr<const Payload> Workbench::cached_figure(const FigureRequest& req
   return impl_->figures.find(request.cache_key);
 }
 
-std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker) {
+std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, std::size_t worker,
+                                                 const pipeline::Cancellation* cancellation) {
   if (auto hit = impl_->figures.find(request.cache_key)) return hit;
+  pipeline::check_cancelled(cancellation, "loading the scene");
   const auto scene = impl_->grid_scene(request.scene);
   const PredictionSample sample = sample_of_request(*scene, SampleSettings::from(request.params), request.target, request.t0);
   figures::FigureOptions options;
@@ -418,6 +427,7 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
     set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
   std::vector<figures::SelectedTrajectory> selected;
   if (wants_selected && set) {
+    pipeline::check_cancelled(cancellation, "running the evaluator");
     double ms = 0.0;
     if (const auto prediction = impl_->run_model(*scene, sample, *set, PredictSettings::from(request.params), ms)) {
       for (const auto& t : prediction->trajectories) {
@@ -428,12 +438,14 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
       }
     }
   }
+  pipeline::check_cancelled(cancellation, "building the figure");
   render::Figure figure;
   try {
     figure = figures::build_figure(*scene, sample, set ? &*set : nullptr, selected, options);
   } catch (const std::invalid_argument& e) {
     throw ApiError(400, e.what(), "layers");
   }
+  pipeline::check_cancelled(cancellation, "drawing the figure");
   auto payload = std::make_shared<Payload>();
   if (request.format == FigureFormat::Svg) {
     payload->body = render::render_svg(figure);

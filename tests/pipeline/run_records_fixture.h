@@ -3,7 +3,7 @@
 // writes it (the same header, records and end line, through the pipeline's ShardWriter), with
 // methods that need no model (cv, ranker), so the run tests take seconds and no libtorch load.
 #include "io/dataset.h"
-#include "params/catalog.h"
+#include "pipeline/param_catalog.h"
 #include "pipeline/forecaster.h"
 #include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
