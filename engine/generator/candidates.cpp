@@ -110,13 +110,18 @@ struct LateralProfile {
 
 // The sampled end offsets: d_lane / 2 either side, with the one nearest the current offset
 // moved onto it, so that keeping the current offset is always a candidate (the only one a
-// car about to stop, or pulling away, can drive without bending hard).
+// car about to stop, or pulling away, can drive without bending hard). Only within that
+// span: a current offset beyond it means the target drives in another lane, whose own path
+// holds that candidate; a copy on this path (d held at, say, -3.5 m) duplicates it under
+// another Frenet context, and with those copies the evaluator stopped learning
+// (tests/evaluator/training_test.cpp).
 std::vector<double> end_offsets(double d0, const SamplingSettings& sp) {
   std::vector<double> v = linspace(-0.5 * sp.lane_width, 0.5 * sp.lane_width, sp.offset_count);
+  if (v.empty() || std::abs(d0) > 0.5 * sp.lane_width) return v;
   std::size_t nearest = 0;
   for (std::size_t j = 1; j < v.size(); ++j)
     if (std::abs(v[j] - d0) < std::abs(v[nearest] - d0)) nearest = j;
-  if (!v.empty()) v[nearest] = d0;
+  v[nearest] = d0;
   return v;
 }
 

@@ -7,13 +7,11 @@
 namespace prime {
 namespace {
 
-// Disabled, not deleted: since the generator changes of issue 14 landed (truth audit,
-// low-speed d(s), state fallback, audit-exact curvature), this tiny net's training loss stays
-// at the uniform level (3.85 against ln 48 = 3.87; 3.65 before) and the held-out loss rises
-// (6.178 -> 6.231). Turning off sampling.state_fallback or sampling.low_speed does not change
-// that, so the cause is elsewhere in that change; until it is found the assertion below is
-// what must hold again, and `--gtest_also_run_disabled_tests` runs it.
-TEST(EvaluatorTraining, DISABLED_AFewHundredStepsReduceTheValidationLoss) {
+// The network's own learning signal on the sample scenes. It once stalled at the uniform
+// level (train loss ln 48, held-out loss rising) when the generator copied each target's
+// current lateral offset onto every path, also where that offset lies beyond the sampled
+// span (another lane): this test caught it.
+TEST(EvaluatorTraining, AFewHundredStepsReduceTheValidationLoss) {
   const ModelSettings model_settings = testing::tiny_model();
   const auto examples = testing::examples_for(model_settings, true);
   // Split by scene: the last quarter of the scenes (by id) validates.
