@@ -30,8 +30,8 @@ struct RegressorNetImpl : torch::nn::Module {
     const auto H = static_cast<int64_t>(s.hidden), C = static_cast<int64_t>(s.conv_channels),
                M = static_cast<int64_t>(s.mlp_hidden), K = static_cast<int64_t>(s.modes),
                F = static_cast<int64_t>(s.future_steps);
-    history_encoder = register_module("history_encoder", net::TemporalEncoder(kRegressorHistoryChannels, C, H, 1));
-    path_encoder = register_module("path_encoder", net::PathEncoder(C, H));
+    history_encoder = register_module("history_encoder", net::TemporalEncoder(kRegressorHistoryChannels, C, H, 1, true));
+    path_encoder = register_module("path_encoder", net::PathEncoder(C, H, true));
     path_summary = register_module("path_summary", torch::nn::Linear(2 * H, H));
     q = register_module("q", torch::nn::Linear(H, H));
     k = register_module("k", torch::nn::Linear(H, H));

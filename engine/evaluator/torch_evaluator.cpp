@@ -36,12 +36,21 @@ std::string settings_json(const ModelSettings& settings) {
   return j.dump();
 }
 
+// model.* tunables that model files written before them lack, with the value that matches
+// how those files were trained.
+const std::map<std::string, double> kLegacyModelValues = {{"model.step_norm", 1.0}};
+
 ModelSettings settings_from_json(const std::string& text, const std::string& path) {
   const nlohmann::json j = nlohmann::json::parse(text);
   ParamSet params(ModelSettings::param_specs());
   std::vector<std::string> missing;
   for (const auto& spec : params.specs()) {
     if (!j.contains(spec.name) || !j[spec.name].is_number()) {
+      // Tunables added after a file was written take the value that file was trained with.
+      if (const auto legacy = kLegacyModelValues.find(spec.name); legacy != kLegacyModelValues.end()) {
+        params.set(spec.name, legacy->second);
+        continue;
+      }
       missing.push_back(spec.name);
       continue;
     }

@@ -24,29 +24,29 @@ torch::Tensor from_floats(const std::vector<float>& v, std::vector<int64_t> shap
 
 }  // namespace
 
-TemporalEncoderImpl::TemporalEncoderImpl(int64_t in, int64_t channels_, int64_t hidden, int64_t stride)
+TemporalEncoderImpl::TemporalEncoderImpl(int64_t in, int64_t channels_, int64_t hidden, int64_t stride, bool step_norm)
     : channels(channels_) {
   conv = register_module("conv", torch::nn::Conv1d(torch::nn::Conv1dOptions(in, channels, 3).stride(stride).padding(1)));
-  norm = register_module("norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, channels)));
+  if (step_norm) norm = register_module("norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, channels)));
   lstm = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(channels, hidden).batch_first(true)));
 }
 
 torch::Tensor TemporalEncoderImpl::forward(const torch::Tensor& x) {
   auto y = conv(x.transpose(1, 2)).transpose(1, 2);  // [M, T', C]
-  y = leaky(norm_last(norm, y));
+  y = leaky(norm ? norm_last(norm, y) : y);
   auto out = lstm(y);
   return std::get<0>(std::get<1>(out))[0];  // h_n of the single layer
 }
 
-PathEncoderImpl::PathEncoderImpl(int64_t channels_, int64_t hidden) : channels(channels_) {
+PathEncoderImpl::PathEncoderImpl(int64_t channels_, int64_t hidden, bool step_norm) : channels(channels_) {
   conv = register_module("conv", torch::nn::Conv1d(torch::nn::Conv1dOptions(2, channels, 3).padding(1)));
-  norm = register_module("norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, channels)));
+  if (step_norm) norm = register_module("norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, channels)));
   lstm = register_module("lstm", torch::nn::LSTM(torch::nn::LSTMOptions(channels, hidden / 2).batch_first(true).bidirectional(true)));
 }
 
 torch::Tensor PathEncoderImpl::forward(const torch::Tensor& x) {
   auto y = conv(x.transpose(1, 2)).transpose(1, 2);
-  y = leaky(norm_last(norm, y));
+  y = leaky(norm ? norm_last(norm, y) : y);
   return std::get<0>(lstm(y));  // [M, P, hidden]
 }
 
@@ -85,15 +85,15 @@ BatchTensors to_tensors(const FeatureBatch& b) {
 PrimeNetImpl::PrimeNetImpl(const ModelSettings& s) : settings(s) {
   const auto H = static_cast<int64_t>(s.hidden), C = static_cast<int64_t>(s.conv_channels),
              M = static_cast<int64_t>(s.mlp_hidden);
-  path_encoder = register_module("path_encoder", PathEncoder(C, H));
-  track_xy = register_module("track_xy", TemporalEncoder(3, C, H, 1));
+  path_encoder = register_module("path_encoder", PathEncoder(C, H, s.step_norm));
+  track_xy = register_module("track_xy", TemporalEncoder(3, C, H, 1, s.step_norm));
   if (s.use_frenet) {
     // Dual representation: a Frenet branch beside the Cartesian one, fused per track.
-    track_sd = register_module("track_sd", TemporalEncoder(3, C, H, 1));
+    track_sd = register_module("track_sd", TemporalEncoder(3, C, H, 1, s.step_norm));
     track_fuse = register_module("track_fuse", torch::nn::Linear(2 * H, H));
     track_fuse_norm = register_module("track_fuse_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, H)));
   }
-  future_encoder = register_module("future_encoder", TemporalEncoder(s.use_frenet ? 4 : 2, C, H, static_cast<int64_t>(s.future_stride)));
+  future_encoder = register_module("future_encoder", TemporalEncoder(s.use_frenet ? 4 : 2, C, H, static_cast<int64_t>(s.future_stride), s.step_norm));
   p2t = register_module("p2t", Attention(H));
   a2a = register_module("a2a", Attention(H));
   p2f = register_module("p2f", Attention(H));

@@ -10,9 +10,10 @@
 
 namespace prime::net {
 
-// Temporal Conv1d (+ GroupNorm, LeakyReLU) then an LSTM; the last hidden state.
+// Temporal Conv1d (+ GroupNorm per step where model.step_norm, LeakyReLU) then an LSTM; the
+// last hidden state.
 struct TemporalEncoderImpl : torch::nn::Module {
-  TemporalEncoderImpl(int64_t in, int64_t channels, int64_t hidden, int64_t stride);
+  TemporalEncoderImpl(int64_t in, int64_t channels, int64_t hidden, int64_t stride, bool step_norm);
   torch::Tensor forward(const torch::Tensor& x);  // [M, T, in] -> [M, hidden]
   torch::nn::Conv1d conv{nullptr};
   torch::nn::GroupNorm norm{nullptr};
@@ -23,7 +24,7 @@ TORCH_MODULE(TemporalEncoder);
 
 // Path waypoints: Conv1d then a bidirectional LSTM; its whole hidden sequence.
 struct PathEncoderImpl : torch::nn::Module {
-  PathEncoderImpl(int64_t channels, int64_t hidden);
+  PathEncoderImpl(int64_t channels, int64_t hidden, bool step_norm);
   torch::Tensor forward(const torch::Tensor& x);  // [M, P, 2] -> [M, P, hidden]
   torch::nn::Conv1d conv{nullptr};
   torch::nn::GroupNorm norm{nullptr};

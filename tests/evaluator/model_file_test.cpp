@@ -31,6 +31,29 @@ TEST(EvaluatorModelFile, SaveLoadReproducesScoresExactly) {
   }
 }
 
+// Files written before model.step_norm existed were trained with the per-step GroupNorm:
+// read without the tunable, they load with it on and score exactly as before.
+TEST(EvaluatorModelFile, AFileWithoutStepNormLoadsWithItOn) {
+  const auto dir = testing::scratch_dir("evaluator_model_file_step_norm");
+  ModelSettings legacy = testing::tiny_model();
+  legacy.step_norm = true;
+  const Evaluator model(legacy, 21);
+  model.save((dir / "new.pt").string());
+  std::string bytes = testing::read_file(dir / "new.pt");
+  const auto at = bytes.find("\"model.step_norm\":");
+  ASSERT_NE(at, std::string::npos);
+  bytes.erase(at, bytes.find(',', at) + 1 - at);
+  testing::write_file(dir / "old.pt", bytes);
+  const Evaluator old = Evaluator::load((dir / "old.pt").string());
+  EXPECT_TRUE(old.settings().step_norm);
+  EXPECT_EQ(old.parameter_count(), model.parameter_count());
+  const auto& s = testing::sample_scenes().front();
+  const SampleFeatures f = build_features(s.scene, s.sample, s.set, legacy);
+  EXPECT_EQ(old.score(f), model.score(f));
+  // Without the per-step norm the network has fewer parameters (no norm affine terms).
+  EXPECT_LT(Evaluator(testing::tiny_model(), 21).parameter_count(), model.parameter_count());
+}
+
 TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
   const auto dir = testing::scratch_dir("evaluator_bad_model");
   const std::string good = (dir / "good.pt").string();
