@@ -17,7 +17,7 @@ std::vector<ParamBinding<ModelSettings>> model_bindings() {
       {"model.path_ahead_m", &S::path_ahead_m, 10.0, 300.0, 2.0, "m", "Path waypoints end this far ahead of the target's station"},
       {"model.waypoint_spacing_m", &S::waypoint_spacing_m, 0.5, 10.0, 0.5, "m", "Distance between path waypoints"},
       {"model.input_scale_m", &S::input_scale_m, 1.0, 100.0, 1.0, "m", "Coordinates are divided by this before the first layer"},
-      {"model.step_norm", &S::step_norm, 0, 1, 1, "bool", "GroupNorm per step after the input convolutions (scale-blind; on in models trained before it was a switch)"},
+      {"model.step_norm", &S::step_norm, 0, 1, 1, "bool", "GroupNorm per step after the input convolutions (scale-blind at initialisation; off is the experiment of the README ablation)"},
       {"model.hidden", &S::hidden, 8.0, 512.0, 4.0, "count", "LSTM hidden size and attention width (a multiple of 4 for GroupNorm)"},
       {"model.conv_channels", &S::conv_channels, 4.0, 512.0, 4.0, "count", "Output channels of the temporal Conv1d layers"},
       {"model.mlp_hidden", &S::mlp_hidden, 8.0, 2048.0, 4.0, "count", "Width of the scoring MLP's two hidden layers"},

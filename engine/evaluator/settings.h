@@ -19,10 +19,11 @@ struct ModelSettings {
   double path_ahead_m = 120.0;      // ... to target_s + ahead
   double waypoint_spacing_m = 2.0;  // waypoints every 2 m, as in the paper
   double input_scale_m = 10.0;      // coordinates are divided by this before the first layer
-  // GroupNorm over each step's channels right after the input convolutions. It makes their
-  // output blind to the inputs' scale (a candidate at twice the speed reads the same), which
-  // kept training on a plateau; models trained before this switch existed have it on.
-  bool step_norm = false;
+  // GroupNorm over each step's channels right after the input convolutions. With zero
+  // initial biases it makes their output blind to the inputs' scale (a candidate at twice
+  // the speed reads the same); switching it off lowered the validation loss but not the
+  // miss rate in the README's ablation, so it stays on (as in every model before the switch).
+  bool step_norm = true;
   // Sizes.
   std::size_t hidden = 128;         // LSTM hidden size and attention width
   std::size_t conv_channels = 64;   // temporal Conv1d output channels

@@ -32,7 +32,8 @@ TEST(EvaluatorModelFile, SaveLoadReproducesScoresExactly) {
 }
 
 // Files written before model.step_norm existed were trained with the per-step GroupNorm:
-// read without the tunable, they load with it on and score exactly as before.
+// read without the tunable, they load with it on (whatever the default) and score exactly
+// as before.
 TEST(EvaluatorModelFile, AFileWithoutStepNormLoadsWithItOn) {
   const auto dir = testing::scratch_dir("evaluator_model_file_step_norm");
   ModelSettings legacy = testing::tiny_model();
@@ -51,7 +52,9 @@ TEST(EvaluatorModelFile, AFileWithoutStepNormLoadsWithItOn) {
   const SampleFeatures f = build_features(s.scene, s.sample, s.set, legacy);
   EXPECT_EQ(old.score(f), model.score(f));
   // Without the per-step norm the network has fewer parameters (no norm affine terms).
-  EXPECT_LT(Evaluator(testing::tiny_model(), 21).parameter_count(), model.parameter_count());
+  ModelSettings without = legacy;
+  without.step_norm = false;
+  EXPECT_LT(Evaluator(without, 21).parameter_count(), model.parameter_count());
 }
 
 TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
