@@ -6,7 +6,7 @@
 // --master-addr, --master-port, --rank, --world-size (a flag wins over its variable), so
 // `prime train` runs unchanged under torchrun-style launchers, srun or a Kubernetes
 // Indexed Job (README).
-#include "args.h"
+#include "options.h"
 #include "evaluator/trainer.h"
 
 #include <memory>

@@ -27,7 +27,8 @@ nlohmann::json limits_json(const RequestLimits& limits) {
 void check_figure_size(const RequestLimits& limits, long long width_px, long long height_px) {
   const long long side = limits.max_figure_side_px;
   if (width_px < 1 || height_px < 1 || width_px > side || height_px > side)
-    throw ApiError(400, "size: each side must lie in 1.." + std::to_string(side) + " (limits.max_figure_side_px)",
+    throw ApiError(400, "size: each side must be at least 1 and at most " + std::to_string(side) +
+                            " px (limits.max_figure_side_px)",
                    "size");
   if (static_cast<unsigned long long>(width_px) * static_cast<unsigned long long>(height_px) > limits.max_figure_pixels)
     throw ApiError(400, "size: " + std::to_string(width_px) + "x" + std::to_string(height_px) + " is more than " +

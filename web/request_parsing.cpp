@@ -187,9 +187,9 @@ FigureRequest parse_figure_request(const QueryParams& query, FigureFormat format
   if (const auto size = query_value(query, "size")) {
     const auto x = size->find('x');
     if (x == std::string::npos) throw ApiError(400, "size expects WxH, e.g. 1024x768", "size");
-    request.width_px = static_cast<int>(parse_count(size->substr(0, x), "size", 4096));
-    request.height_px = static_cast<int>(parse_count(size->substr(x + 1), "size", 4096));
-    if (request.width_px < 1 || request.height_px < 1) throw ApiError(400, "size: each side must lie in 1..4096", "size");
+    // Only parsed here: the sides are bounded by the server's RequestLimits (check_figure_size).
+    request.width_px = static_cast<int>(parse_count(size->substr(0, x), "size", 1u << 20));
+    request.height_px = static_cast<int>(parse_count(size->substr(x + 1), "size", 1u << 20));
   }
   if (const auto view = query_value(query, "view"); view && *view != "auto") {
     std::vector<double> parts;

@@ -57,7 +57,11 @@ try {
   if (refusal.field !== 'token' || !refusal.error.includes('?token=')) fail(`unhelpful refusal: ${JSON.stringify(refusal)}`);
 
   page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+  // Chromium asks for /favicon.ico of the refused page on its own, sometimes after this point:
+  // that 401 is the refusal working, not an error of the page.
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !new URL(m.location().url || base).pathname.endsWith('/favicon.ico')) pageErrors.push(m.text());
+  });
 
   // The one-time URL, as printed: the token goes into an HttpOnly cookie and out of the URL.
   await page.goto(started.url);
