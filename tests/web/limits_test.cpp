@@ -2,6 +2,7 @@
 // size, failure-scan size and concurrency, and the time budget of a request run on a
 // worker (past it: 504 at once, the work cancelled, nothing cached, the server serving on).
 #include "tests/web/web_client.h"
+#include "tests/web/worker_gate.h"
 
 #include <gtest/gtest.h>
 
@@ -14,36 +15,9 @@ namespace {
 
 using nlohmann::json;
 using prime::web::testing::Reply;
+using prime::web::testing::WorkerGate;
 using prime::web::testing::TestServer;
 using prime::web::testing::test_options;
-
-// Holds the worker tasks that pass it while closed, until released.
-struct Hold {
-  std::mutex mutex;
-  std::condition_variable changed;
-  int entered = 0;
-  bool closed = false, open = false;
-  void pass() {
-    std::unique_lock lock(mutex);
-    if (!closed) return;
-    ++entered;
-    changed.notify_all();
-    changed.wait(lock, [&] { return open; });
-  }
-  void close() {
-    std::lock_guard lock(mutex);
-    closed = true;
-  }
-  void release() {
-    std::lock_guard lock(mutex);
-    open = true;
-    changed.notify_all();
-  }
-  bool wait_entered(int count) {
-    std::unique_lock lock(mutex);
-    return changed.wait_for(lock, std::chrono::seconds(30), [&] { return entered >= count; });
-  }
-};
 
 std::string first_scene_id(const TestServer& server) {
   return server.get("/api/scenes?limit=1").json()["scenes"][0]["id"].get<std::string>();
@@ -104,7 +78,7 @@ TEST(RequestLimits, AFailureScanStopsAtItsSampleLimit) {
 }
 
 TEST(RequestLimits, OneFailureScanAtATime) {
-  Hold hold;
+  WorkerGate hold;
   auto options = test_options();
   options.workers = 1;
   options.before_work = [&hold] { hold.pass(); };
@@ -132,7 +106,7 @@ TEST(RequestLimits, OneFailureScanAtATime) {
 // a JSON error, its work is cancelled when the worker gets to it (nothing cached), and the
 // server answers the same request afterwards.
 TEST(RequestLimits, ARequestPastItsTimeBudgetIs504AndTheServerServesOn) {
-  Hold hold;
+  WorkerGate hold;
   auto options = test_options();
   options.workers = 1;
   options.workbench.limits.request_time_s = 4.0;

@@ -3,6 +3,7 @@
 // bounded queue refusing work with 503 when full.
 #include "pipeline/param_catalog.h"
 #include "tests/web/web_client.h"
+#include "tests/web/worker_gate.h"
 
 #include <gtest/gtest.h>
 
@@ -16,6 +17,7 @@ namespace {
 
 using nlohmann::json;
 using prime::web::testing::Reply;
+using prime::web::testing::WorkerGate;
 using prime::web::testing::TestServer;
 using prime::web::testing::test_options;
 
@@ -294,36 +296,8 @@ TEST(WebApi, FailureJobRunsInTheBackgroundAndSortsWorstFirst) {
   }
 }
 
-// Holds every queued task until released, so the test controls how busy the pool is.
-struct Gate {
-  std::mutex mutex;
-  std::condition_variable changed;
-  int entered = 0;
-  bool closed = false, open = false;
-  void close() {
-    std::lock_guard lock(mutex);
-    closed = true;
-  }
-  void pass() {
-    std::unique_lock lock(mutex);
-    if (!closed) return;
-    ++entered;
-    changed.notify_all();
-    changed.wait(lock, [&] { return open; });
-  }
-  void release() {
-    std::lock_guard lock(mutex);
-    open = true;
-    changed.notify_all();
-  }
-  bool wait_entered(int count) {
-    std::unique_lock lock(mutex);
-    return changed.wait_for(lock, std::chrono::seconds(30), [&] { return entered >= count; });
-  }
-};
-
 TEST(WebApi, FullQueueAnswers503WithRetryAfter) {
-  Gate gate;
+  WorkerGate gate;
   auto options = test_options();
   options.workers = 1;
   options.queue = 1;
