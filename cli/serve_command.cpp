@@ -67,6 +67,7 @@ int serve(const ParsedArgs& args) {
   apply_access_options(args, options);
 
   const ParamSet params = params_from_args(args);
+  options.workbench.defaults = params;  // --setting and --param are what the page starts from
   const std::string model_path = resolve_model_path(args.get("model"), params);
   options.workbench.model_path = model_path;
   if (args.has("model") || std::filesystem::exists(model_path)) {

@@ -169,6 +169,7 @@ struct Workbench::Impl {
 };
 
 Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+  if (impl_->options.defaults) impl_->defaults = *impl_->options.defaults;
   impl_->index = io::index_dataset(impl_->options.data_root);
   if (impl_->index.scenes.empty()) throw std::runtime_error("no scenes found under " + impl_->options.data_root);
   for (std::size_t i = 0; i < impl_->index.scenes.size(); ++i) impl_->by_id[impl_->index.scenes[i].id] = i;
@@ -180,7 +181,7 @@ Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(st
   json list = json::array(), groups = json::array();
   for (const auto& spec : all_param_specs()) {
     const std::string group = spec.name.substr(0, spec.name.find('.'));
-    list.push_back({{"name", spec.name}, {"group", group}, {"default", spec.default_value}, {"min", spec.min},
+    list.push_back({{"name", spec.name}, {"group", group}, {"default", impl_->defaults.get(spec.name)}, {"min", spec.min},
                     {"max", spec.max}, {"step", spec.step}, {"unit", spec.unit}, {"doc", spec.doc}, {"integer", spec.integer}});
     if (std::none_of(groups.begin(), groups.end(), [&](const json& g) { return g["name"] == group; })) {
       // Training, the network's architecture and the offline baselines (regressor, nn, run

@@ -40,6 +40,9 @@ struct WorkbenchOptions {
   std::size_t max_jobs = 8;                // failure jobs kept (finished ones are evicted first)
   ReplyBudget budget;                      // what one predict reply may carry
   RequestLimits limits;                    // what one request may ask for (web/limits.h)
+  // The served tunables (`prime serve --setting av2 --param ...`): what a request that does not
+  // name a tunable gets, and the defaults /api/params gives the page. Absent: default_params().
+  std::optional<ParamSet> defaults;
 };
 
 // Query parameters as the HTTP layer decoded them; a name may repeat ("param").

@@ -81,6 +81,23 @@ TEST(WebApi, ParamsListEveryDeclaredTunable) {
   EXPECT_FALSE(groups.at("model")["sliders"].get<bool>());
 }
 
+// `prime serve --setting ... --param ...` serves those tunables: a request that names none
+// gets them, and /api/params gives them to the page as its defaults.
+TEST(WebApi, TheServedTunablesAreTheDefaultsOfEveryRequest) {
+  auto options = test_options();
+  prime::ParamSet served = prime::default_params();
+  served.set("sample.history_s", 1.0);
+  options.workbench.defaults = served;
+  TestServer server(options);
+  for (const json& p : server.get("/api/params").json()["params"])
+    if (p["name"] == "sample.history_s") EXPECT_EQ(p["default"].get<double>(), 1.0);
+  const json body = server.post_json("/api/predict", {{"scene", first_scene_id(server)}, {"states", "none"}}).json();
+  EXPECT_EQ(body["sample"]["history_steps"].get<int>(), 10) << body["sample"];
+  TestServer plain;
+  const json other = plain.post_json("/api/predict", {{"scene", first_scene_id(plain)}, {"states", "none"}}).json();
+  EXPECT_EQ(other["sample"]["history_steps"].get<int>(), 20) << other["sample"];
+}
+
 TEST(WebApi, ScenesPageAndFilter) {
   TestServer server;
   const json page = server.get("/api/scenes?offset=2&limit=5").json();
