@@ -42,6 +42,18 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
                   100 * r["infeasible"].get<double>());
     }
   }
+  // Every recording source apart (pipeline::dataset_source): MR6 and minFDE per method.
+  if (report.contains("by_dataset") && report["by_dataset"].size() > 1) {
+    std::printf("\nper source: samples, oracle MR, then per method MR6 / minFDE6 / MR1 / minFDE1 / infeasible\n");
+    for (const auto& [dataset, g] : report["by_dataset"].items()) {
+      std::printf("  %-20s %6zu %6.3f\n", dataset.c_str(), g["samples"].get<std::size_t>(), g["oracle_MR"].get<double>());
+      for (const std::string& m : methods) {
+        const json& r = g["methods"][m];
+        std::printf("    %-10s %6.3f %8.3f %6.3f %8.3f %7.2f%%\n", m.c_str(), r["MR6"].get<double>(), r["minFDE6"].get<double>(),
+                    r["MR1"].get<double>(), r["minFDE1"].get<double>(), 100 * r["infeasible"].get<double>());
+      }
+    }
+  }
   if (report.contains("fallbacks_to_cv") && !report["fallbacks_to_cv"].empty()) {
     std::printf("\nfell back to CV (no feasible candidate; `prime render --grid 3x3 --failures --metric fallback` or the "
                 "failure browser's \"fallback\" metric lists them):\n");

@@ -5,6 +5,7 @@
 #include "generator/coverage.h"
 #include "io/candidate_json.h"
 #include "param_args.h"
+#include "pipeline/dataset_source.h"
 #include "pipeline/shard_files.h"
 #include "scene_args.h"
 
@@ -52,20 +53,6 @@ int generate_one(const ParsedArgs& args, const ParamSet& params) {
   return 0;
 }
 
-// Which recording a scene comes from, so that coverage is reported per source (a freeway
-// and an urban intersection fail in different ways).
-std::string source_name(const Scene& scene) {
-  if (scene.source.format == SourceFormat::Av2Forecasting) return "av2-forecasting";
-  if (scene.source.format == SourceFormat::Av2Sensor) return "av2-sensor";
-  if (scene.source.format == SourceFormat::CommonRoad) {
-    for (const auto& [prefix, name] : {std::pair{"USA_US101", "ngsim-us101"}, {"USA_Peach", "ngsim-peachtree"},
-                                       {"USA_Lanker", "ngsim-lankershim"}})
-      if (scene.id.rfind(prefix, 0) == 0) return name;
-    if (scene.id.find("DEU") != std::string::npos) return "commonroad-germany";
-  }
-  return to_string(scene.source.format);
-}
-
 json truth_audit_record(const TruthAudit& audit) {
   if (!audit.available) return nullptr;
   json failures = json::object();
@@ -103,7 +90,7 @@ json coverage_record(const Scene& scene, const PredictionSample& sample, std::si
                       target.max_displacement(sample.t0, std::min(sample.last_step(), target.steps() - 1)) > kMovingDisplacement;
   return {{"index", index},
           {"scene", scene.id},
-          {"source", source_name(scene)},
+          {"source", pipeline::dataset_source(scene)},
           {"target", sample.target_id},
           {"t0", sample.t0},
           {"moving", moving},

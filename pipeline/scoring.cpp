@@ -3,6 +3,7 @@
 #include "estimation/state_estimate.h"
 #include "generator/coverage.h"
 #include "io/av2_submission.h"
+#include "pipeline/dataset_source.h"
 
 #include <fstream>
 #include <optional>
@@ -46,7 +47,7 @@ json evaluate_sample(const Scene& scene, const PredictionSample& sample, std::si
                      const RunSettings& settings, std::map<std::string, Forecast>* forecasts) {
   const bool synthetic = scene.metadata.count("generator") > 0;
   json record{{"index", index}, {"scene", scene.id}, {"target", sample.target_id}, {"t0", sample.t0},
-              {"source", synthetic ? "synthetic" : "real"}};
+              {"source", synthetic ? "synthetic" : "real"}, {"dataset", dataset_source(scene)}};
   const auto truth = ground_truth(scene, sample);
   const CandidateSet set = generate_candidates(scene, sample, settings.generator);
   const Track& target = *scene.find_track(sample.target_id);
@@ -168,7 +169,7 @@ json group_json(const GroupTotals& g, const std::vector<std::string>& methods) {
 
 json summarize_records(const std::vector<json>& records, const std::vector<std::string>& methods) {
   GroupTotals all;
-  std::map<std::string, GroupTotals> by_source;
+  std::map<std::string, GroupTotals> by_source, by_dataset;
   std::size_t fallbacks = 0, imported_missing = 0, without_truth = 0;
   json fallbacks_by_method = json::object(), failed = json::array();
   for (const json& r : records) {
@@ -183,6 +184,7 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
       const std::string source = r.at("source").get<std::string>();
       add_record(all, r, methods);
       add_record(by_source[source], r, methods);
+      add_record(by_dataset[r.value("dataset", source)], r, methods);  // records written before "dataset": their source
       fallbacks += r.at("prime_fallback").get<bool>();
       imported_missing += r.at("imported_missing").get<bool>();
       for (const auto& m : r.value("fallbacks", json::array())) {
@@ -202,6 +204,8 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
   out["samples_failed"] = std::move(failed);
   out["by_source"] = json::object();
   for (const auto& [source, g] : by_source) out["by_source"][source] = group_json(g, methods);
+  out["by_dataset"] = json::object();
+  for (const auto& [dataset, g] : by_dataset) out["by_dataset"][dataset] = group_json(g, methods);
   return out;
 }
 

@@ -3,6 +3,7 @@
 // the settings, the registry, and a run that meets a sample without truth and a method that
 // throws.
 #include "io/dataset.h"
+#include "pipeline/dataset_source.h"
 #include "pipeline/forecaster.h"
 #include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
@@ -75,6 +76,39 @@ TEST(EvalReport, MeansAndRatesOfHandComputedRecords) {
   ASSERT_EQ(r["samples_failed"].size(), 1u);
   EXPECT_EQ(r["samples_failed"][0]["scene"], "y");
   EXPECT_NE(r["samples_failed"][0]["reason"].get<std::string>().find("regressor"), std::string::npos);
+}
+
+TEST(EvalReport, EveryRecordingSourceIsReportedApart) {
+  // Two freeway samples (one with an oracle miss) and one intersection: each source its own means.
+  std::vector<json> records = {
+      record(0, "real", false, method_record(1.0, 2.0, false, 0.5, 1.0, false, 1.0, 0)),
+      record(1, "real", true, method_record(3.0, 4.0, true, 1.5, 3.0, true, 0.5, 3)),
+      record(2, "real", false, method_record(2.0, 2.5, true, 1.0, 2.5, true, 1.0, 6)),
+  };
+  records[0]["dataset"] = records[1]["dataset"] = "ngsim-us101";
+  records[2]["dataset"] = "interaction";
+  const json r = summarize_records(records, {"prime"});
+  ASSERT_EQ(r["by_dataset"].size(), 2u) << r["by_dataset"];
+  EXPECT_EQ(r["by_dataset"]["ngsim-us101"]["samples"], 2);
+  EXPECT_DOUBLE_EQ(r["by_dataset"]["ngsim-us101"]["oracle_MR"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(r["by_dataset"]["ngsim-us101"]["methods"]["prime"]["minFDE6"].get<double>(), 2.0);  // (1 + 3) / 2
+  EXPECT_EQ(r["by_dataset"]["interaction"]["samples"], 1);
+  EXPECT_DOUBLE_EQ(r["by_dataset"]["interaction"]["methods"]["prime"]["MR6"].get<double>(), 1.0);
+  // A record written before "dataset" existed counts under its real/synthetic source.
+  records[2].erase("dataset");
+  EXPECT_EQ(summarize_records(records, {"prime"})["by_dataset"]["real"]["samples"], 1);
+}
+
+TEST(DatasetSource, NamesTheRecordingAScenesComesFrom) {
+  Scene scene;
+  scene.source.format = SourceFormat::CommonRoad;
+  for (const auto& [id, source] : {std::pair{"USA_US101-1_1_T-1", "ngsim-us101"}, {"USA_Peach-2_1_T-1", "ngsim-peachtree"},
+                                   {"USA_Lanker-1_2_T-1", "ngsim-lankershim"}, {"DEU_Flensburg-1_1_T-1", "commonroad-germany"}}) {
+    scene.id = id;
+    EXPECT_EQ(dataset_source(scene), source) << id;
+  }
+  scene.source.format = SourceFormat::Av2Sensor;
+  EXPECT_EQ(dataset_source(scene), "av2-sensor");
 }
 
 TEST(ExchangeForm, AWrittenLineReadsBackAsTheSameDoubles) {

@@ -10,8 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace {
 
@@ -26,6 +29,16 @@ constexpr std::size_t kRunSamples = 15;
 struct Fixture {
   prime::testing::MadeRun base, other;
   std::unique_ptr<TestServer> server;
+  fs::path root;
+  Fixture() = default;
+  Fixture(Fixture&& moved) noexcept
+      : base(std::move(moved.base)), other(std::move(moved.other)), server(std::move(moved.server)),
+        root(std::exchange(moved.root, {})) {}
+  ~Fixture() {
+    server.reset();
+    std::error_code ec;
+    if (!root.empty()) fs::remove_all(root, ec);
+  }
 };
 
 // Two runs on the same samples: the defaults, and fewer lateral offsets (other candidates
@@ -33,7 +46,10 @@ struct Fixture {
 Fixture& fixture() {
   static Fixture f = [] {
     Fixture out;
-    const fs::path root = prime::testing::scratch_dir("runs_api");
+    // One folder per process: ctest runs each test of this file in a process of its own, in
+    // parallel, and each builds the fixture.
+    const fs::path root = prime::testing::scratch_dir("runs_api-" + std::to_string(::getpid()));
+    out.root = root;
     out.base = prime::testing::make_shard_run(root / "base", kSamples, kRunSamples);
     ParamSet fewer = default_params();
     fewer.set("sampling.offset_count", 3);
