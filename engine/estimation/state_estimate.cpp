@@ -39,6 +39,24 @@ double turn_rate(const Track& track, const std::vector<std::size_t>& steps, doub
   return wrap_angle(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x())) / (0.5 * elapsed);
 }
 
+// The filter's model, shared by the estimate and the smoother: state (x, y, vx, vy), constant
+// velocity with discrete white-noise acceleration, positions observed with position_noise.
+struct ConstantVelocityModel {
+  Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
+  Eigen::Matrix<double, 2, 4> H = Eigen::Matrix<double, 2, 4>::Zero();
+  Eigen::Matrix2d R;
+  ConstantVelocityModel(double dt, const KalmanSettings& settings) {
+    F(0, 2) = F(1, 3) = dt;
+    const double q = settings.accel_noise * settings.accel_noise;
+    Q(0, 0) = Q(1, 1) = q * dt * dt * dt * dt / 4.0;
+    Q(0, 2) = Q(2, 0) = Q(1, 3) = Q(3, 1) = q * dt * dt * dt / 2.0;
+    Q(2, 2) = Q(3, 3) = q * dt * dt;
+    H(0, 0) = H(1, 1) = 1.0;
+    R = Eigen::Matrix2d::Identity() * (settings.position_noise * settings.position_noise);
+  }
+};
+
 }  // namespace
 
 std::vector<ParamSpec> KalmanSettings::param_specs() { return specs_of(kalman_bindings()); }
@@ -67,17 +85,11 @@ TargetState estimate_state(const Track& track, std::size_t first, std::size_t t0
   const double r2 = settings.position_noise * settings.position_noise;
   P(0, 0) = P(1, 1) = r2;
   P(2, 2) = P(3, 3) = 100.0;  // speed unknown at first: up to ~10 m/s either way
-  Mat4 F = Mat4::Identity();
-  F(0, 2) = F(1, 3) = dt;
-  // Discrete white-noise acceleration model.
-  const double q = settings.accel_noise * settings.accel_noise;
-  Mat4 Q = Mat4::Zero();
-  Q(0, 0) = Q(1, 1) = q * dt * dt * dt * dt / 4.0;
-  Q(0, 2) = Q(2, 0) = Q(1, 3) = Q(3, 1) = q * dt * dt * dt / 2.0;
-  Q(2, 2) = Q(3, 3) = q * dt * dt;
-  Eigen::Matrix<double, 2, 4> H = Eigen::Matrix<double, 2, 4>::Zero();
-  H(0, 0) = H(1, 1) = 1.0;
-  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * r2;
+  const ConstantVelocityModel model(dt, settings);
+  const Mat4& F = model.F;
+  const Mat4& Q = model.Q;
+  const auto& H = model.H;
+  const Eigen::Matrix2d& R = model.R;
 
   for (std::size_t k = steps[0] + 1; k <= t0; ++k) {
     x = F * x;
@@ -129,16 +141,11 @@ SmoothedTrack smooth_track(const Track& track, std::size_t first, std::size_t la
   using Vec4 = Eigen::Vector4d;
   using Mat4 = Eigen::Matrix4d;
   const double r2 = settings.position_noise * settings.position_noise;
-  Mat4 F = Mat4::Identity();
-  F(0, 2) = F(1, 3) = dt;
-  const double q = settings.accel_noise * settings.accel_noise;
-  Mat4 Q = Mat4::Zero();
-  Q(0, 0) = Q(1, 1) = q * dt * dt * dt * dt / 4.0;
-  Q(0, 2) = Q(2, 0) = Q(1, 3) = Q(3, 1) = q * dt * dt * dt / 2.0;
-  Q(2, 2) = Q(3, 3) = q * dt * dt;
-  Eigen::Matrix<double, 2, 4> H = Eigen::Matrix<double, 2, 4>::Zero();
-  H(0, 0) = H(1, 1) = 1.0;
-  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * r2;
+  const ConstantVelocityModel model(dt, settings);
+  const Mat4& F = model.F;
+  const Mat4& Q = model.Q;
+  const auto& H = model.H;
+  const Eigen::Matrix2d& R = model.R;
 
   const std::size_t n = last - start + 1;
   std::vector<Vec4> xf(n), xp(n);
