@@ -8,7 +8,9 @@ road + map number, every configuration of it together; German recordings: locati
 number, the cooperative 'C-' cut with its source recording), a whole AV2 log, or an AV2 city
 (forecasting scenarios). The validation groups were picked so that every source keeps about
 15 % of its Argoverse-1-setting samples and the Argoverse 2 setting (5 s + 6 s) has samples of
-freeway (US-101), urban German (inD) and AV2 sensor data on the validation side.
+freeway (US-101), urban German (inD) and AV2 sensor data on the validation side. INTERACTION
+has one recording (EP0, an unsignalised US intersection): it is validation, a map, country and
+dataset that no model trained on this split has seen.
 """
 import json
 import re
@@ -22,9 +24,11 @@ VALIDATION_GROUPS = {
     "DEU_AachenBendplatz-1",
     # AV2: sensor log adcf7d18; the Austin forecasting scenarios (one has no future: test split).
     "adcf7d18-0510-35b0-a2fa-b4cea13a6d76", "av2-city-austin",
+    # INTERACTION: the one recorded location.
+    "DR_USA_Intersection_EP0",
 }
 # Readers that the formats branch adds; named here so the recording lands on one side.
-EXTRA_TRAIN_IDS = ["DR_USA_Intersection_EP0", "DEU_A9-3_1_T-1"]
+EXTRA_TRAIN_IDS = ["DEU_A9-3_1_T-1"]
 AV2_CITY = {  # forecasting scenarios by city (their README)
     "0a1e6f0a-1817-4a98-b02e-db8c9327d151": "austin",
     "0a0af725-fbc3-41de-b969-3be718f694e2": "austin",
@@ -35,6 +39,9 @@ AV2_CITY = {  # forecasting scenarios by city (their README)
 def group_of(scene_id):
     if scene_id in AV2_CITY:
         return "av2-city-" + AV2_CITY[scene_id]
+    m = re.match(r"^(DR_.+)_\d{3}$", scene_id)  # INTERACTION: DR_USA_Intersection_EP0_000 -> its location
+    if m:
+        return m.group(1)
     name = scene_id[2:] if scene_id.startswith("C-") else scene_id
     m = re.match(r"^([A-Z]{3}_[^_]+)_", name)  # USA_US101-13_4_T-1 -> USA_US101-13
     return m.group(1) if m else scene_id

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 namespace {
 
@@ -179,6 +180,29 @@ TEST(SplitFile, ReadsEachPartAndNamesWhatIsWrong) {
       EXPECT_EQ(e.field(), "split");
       EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
     }
+  }
+}
+
+// The committed split names scenes by the id the readers give them: a listed id that no scene
+// of ../shared/data has (a renamed reader, a typo) silently sends that recording to the
+// val_fraction rule instead of the side the split chose.
+TEST(SplitFile, EveryIdOfTheCommittedSplitIsASceneOfTheSharedData) {
+  PRIME_REQUIRE_SHARED_DATA(data);
+  const io::DatasetIndex index = index_or_fail(data.string());
+  std::set<std::string> ids;
+  for (const auto& entry : index.scenes) ids.insert(entry.id);
+  const std::string file = std::string(PRIME_SOURCE_DIR) + "/" + kDefaultSplitFile;
+  std::set<std::string> train;
+  for (const auto& id : read_split(file, "train")) {
+    train.insert(id);
+    EXPECT_TRUE(ids.count(id)) << "train id " << id << " is no scene of " << data;
+  }
+  ASSERT_FALSE(train.empty());
+  const auto val = read_split(file, "val");
+  ASSERT_FALSE(val.empty());
+  for (const auto& id : val) {
+    EXPECT_TRUE(ids.count(id)) << "val id " << id << " is no scene of " << data;
+    EXPECT_FALSE(train.count(id)) << id << " is on both sides";
   }
 }
 
