@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -361,6 +362,13 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   std::cerr << "train: " << (method.name == "prime" ? "" : method.name + ", ") << parts.train.size() << " training and "
             << parts.val.size() << " validation samples (" << split.dump() << "), " << method.parameters
             << " parameters, features in " << duration_text(log.value("feature_seconds", 0.0)) << "\n";
+  // The model file holds the epoch chosen on validation loss (train.keep_best): training
+  // past the best epoch overfits or wanders, and the checkpoint keeps the latest weights
+  // for --resume. On resume the best so far is read back from the log, so a resumed run
+  // chooses the same epoch as an uninterrupted one.
+  double best_val_loss = std::numeric_limits<double>::infinity();
+  for (const auto& previous : log["epochs"])
+    if (previous.contains("val_loss")) best_val_loss = std::min(best_val_loss, previous["val_loss"].get<double>());
   std::size_t samples_trained = 0;
   double overhead_s = 0.0;  // validation and files of the last epoch, for the run's ETA
   for (std::size_t epoch = first_epoch; epoch < run.settings.train.epochs; ++epoch) {
@@ -395,9 +403,18 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     entry["load_average_1min"] = load_average();
     for (auto& [key, value] : fields.items()) entry[key] = value;
     log["epochs"].push_back(entry);
+    const bool validated = entry.contains("val_loss");
+    const bool best = validated && entry["val_loss"].get<double>() < best_val_loss;
+    if (best) best_val_loss = entry["val_loss"].get<double>();
+    const bool write_model = !run.settings.train.keep_best || best ||
+                             (!std::isfinite(best_val_loss) && !validated);  // nothing validated yet: the latest
+    if (write_model) log["model_epoch"] = epoch + 1;
+    log["epochs"].back()["model_written"] = write_model;
     if (run.rank == 0) {
       method.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
-      method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry}});
+      if (write_model)
+        method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry},
+                                         {"chosen_on", run.settings.train.keep_best ? "lowest validation loss" : "last epoch"}});
     }
     // End to end: the epoch's training samples over everything the epoch took (training,
     // validation, checkpoint and model files); the run's figure adds the feature pass.
@@ -417,7 +434,9 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
                  entry["load_average_1min"].get<double>());
   }
   if (run.rank == 0)
-    std::cerr << "train: wrote " << run.out_path << ", " << run.log_path << " and " << run.checkpoint_path << "\n";
+    std::cerr << "train: wrote " << run.out_path << " (epoch " << log.value("model_epoch", 0)
+              << (run.settings.train.keep_best ? ", the lowest validation loss" : ", the last") << "), " << run.log_path
+              << " and " << run.checkpoint_path << "\n";
   return 0;
 }
 

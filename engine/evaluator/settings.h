@@ -55,6 +55,7 @@ struct TrainSettings {
   std::size_t keep_nearest = 16;     // of which the ones nearest the ground truth
   double val_fraction = 0.15;        // share of scenes (per source) held out for validation
   std::uint64_t seed = 1;
+  bool keep_best = true;             // the model file holds the best-validated epoch, not the last
 
   static std::vector<ParamSpec> param_specs();
   static TrainSettings from(const ParamSet& params);

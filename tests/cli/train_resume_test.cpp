@@ -5,6 +5,7 @@
 #include "cli_runner.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <csignal>
 #include <fcntl.h>
@@ -32,7 +33,9 @@ std::vector<std::string> train_args(const fs::path& out) {
           "--param", "sample.official_targets=0", "--param", "sample.stride_s=8",
           "--param", "model.hidden=16", "--param", "model.conv_channels=8", "--param", "model.mlp_hidden=32",
           "--param", "train.max_candidates=16", "--param", "train.keep_nearest=4",
-          "--param", "train.batch=4", "--param", "train.micro_batch=1"};
+          "--param", "train.batch=4", "--param", "train.micro_batch=1",
+          // The last epoch's weights, whatever validation says (train.keep_best is tested below).
+          "--param", "train.keep_best=0"};
 }
 
 std::string joined(const std::vector<std::string>& args) {
@@ -134,3 +137,37 @@ TEST(PrimeTrainResume, ADamagedCheckpointStopsTheRunNamingTheFile) {
 }
 
 }  // namespace
+
+// train.keep_best: the model file holds the validated epoch with the lowest validation loss;
+// off, the last epoch's. A learning rate high enough that validation wanders from epoch to
+// epoch, three epochs, every one validated.
+TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationLoss) {
+  const fs::path dir = scratch_dir("train_keep_best");
+  for (const bool keep_best : {true, false}) {
+    const fs::path out = dir / (keep_best ? "best" : "last") / "m.pt";
+    fs::create_directories(out.parent_path());
+    std::vector<std::string> args = train_args(out);
+    args[6] = "3";          // --epochs 3
+    args.back() = std::string("train.keep_best=") + (keep_best ? "1" : "0");
+    // With this seed and rate the second epoch validates best (2 < 1 < 3), so the two choices differ.
+    args.insert(args.end(), {"--param", "train.learning_rate=0.3"});
+    const auto run = run_prime(joined(args) + " --quiet");
+    ASSERT_EQ(run.status, 0) << run.err;
+    const auto log = nlohmann::json::parse(prime::testing::read_file(out.parent_path() / "training_log.json"));
+    std::size_t best_epoch = 0;
+    double best_loss = 0.0;
+    for (const auto& e : log["epochs"]) {
+      ASSERT_TRUE(e.contains("val_loss")) << e.dump();
+      if (best_epoch == 0 || e["val_loss"].get<double>() < best_loss) {
+        best_epoch = e["epoch"].get<std::size_t>();
+        best_loss = e["val_loss"].get<double>();
+      }
+    }
+    if (keep_best) EXPECT_NE(best_epoch, 3u) << "the last epoch validated best: the test cannot tell the choices apart";
+    const std::size_t expected = keep_best ? best_epoch : 3;
+    EXPECT_EQ(log["model_epoch"].get<std::size_t>(), expected) << log["epochs"].dump();
+    // The model file says which epoch it is, and the checkpoint still holds the last one.
+    EXPECT_NE(header_of(out).find("\"epochs_done\":" + std::to_string(expected) + ","), std::string::npos) << header_of(out);
+    EXPECT_EQ(field(header_of(fs::path(out.string() + ".checkpoint")), "epochs_done"), "3");
+  }
+}
