@@ -328,6 +328,22 @@ struct MethodHooks {
 // a run killed at any moment resumes from its last whole epoch and, since every epoch's
 // order and augmentation are seeded by (train.seed, epoch), ends with the same weights as
 // an uninterrupted run.
+// An epoch's validation minFDE6 over every validation sample (real and synthetic weighed by
+// their counts), the metric the model file is chosen on: the validation loss is not, since
+// the regressor's classification term grows (over-confidence) while its trajectories still
+// improve. Empty when the epoch was not validated.
+std::optional<double> validation_min_fde6(const json& entry) {
+  double sum = 0.0, samples = 0.0;
+  for (const char* part : {"val_real", "val_synthetic"}) {
+    if (!entry.contains(part) || !entry[part].contains("minFDE6") || !entry[part]["minFDE6"].is_number()) continue;
+    const double n = entry[part].value("samples", 0.0);
+    sum += n * entry[part]["minFDE6"].get<double>();
+    samples += n;
+  }
+  if (samples <= 0.0) return std::nullopt;
+  return sum / samples;
+}
+
 template <class Example>
 int run_training(const RunContext& run, const Split<Example>& parts, json log, const MethodHooks<Example>& method,
                  const Clock::time_point run_start) {
@@ -362,13 +378,13 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   std::cerr << "train: " << (method.name == "prime" ? "" : method.name + ", ") << parts.train.size() << " training and "
             << parts.val.size() << " validation samples (" << split.dump() << "), " << method.parameters
             << " parameters, features in " << duration_text(log.value("feature_seconds", 0.0)) << "\n";
-  // The model file holds the epoch chosen on validation loss (train.keep_best): training
+  // The model file holds the epoch chosen on validation minFDE6 (train.keep_best): training
   // past the best epoch overfits or wanders, and the checkpoint keeps the latest weights
   // for --resume. On resume the best so far is read back from the log, so a resumed run
   // chooses the same epoch as an uninterrupted one.
-  double best_val_loss = std::numeric_limits<double>::infinity();
+  double best_val = std::numeric_limits<double>::infinity();
   for (const auto& previous : log["epochs"])
-    if (previous.contains("val_loss")) best_val_loss = std::min(best_val_loss, previous["val_loss"].get<double>());
+    if (const auto fde = validation_min_fde6(previous)) best_val = std::min(best_val, *fde);
   std::size_t samples_trained = 0;
   double overhead_s = 0.0;  // validation and files of the last epoch, for the run's ETA
   for (std::size_t epoch = first_epoch; epoch < run.settings.train.epochs; ++epoch) {
@@ -403,18 +419,18 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     entry["load_average_1min"] = load_average();
     for (auto& [key, value] : fields.items()) entry[key] = value;
     log["epochs"].push_back(entry);
-    const bool validated = entry.contains("val_loss");
-    const bool best = validated && entry["val_loss"].get<double>() < best_val_loss;
-    if (best) best_val_loss = entry["val_loss"].get<double>();
+    const std::optional<double> val_fde = validation_min_fde6(entry);
+    const bool best = val_fde && *val_fde < best_val;
+    if (best) best_val = *val_fde;
     const bool write_model = !run.settings.train.keep_best || best ||
-                             (!std::isfinite(best_val_loss) && !validated);  // nothing validated yet: the latest
+                             (!std::isfinite(best_val) && !val_fde);  // nothing validated yet: the latest
     if (write_model) log["model_epoch"] = epoch + 1;
     log["epochs"].back()["model_written"] = write_model;
     if (run.rank == 0) {
       method.save_checkpoint(run.checkpoint_path, epoch + 1, log.dump());
       if (write_model)
         method.save_model(run.out_path, {{"command", run.command}, {"epochs_done", epoch + 1}, {"split", split}, {"last_epoch", entry},
-                                         {"chosen_on", run.settings.train.keep_best ? "lowest validation loss" : "last epoch"}});
+                                         {"chosen_on", run.settings.train.keep_best ? "lowest validation minFDE6" : "last epoch"}});
     }
     // End to end: the epoch's training samples over everything the epoch took (training,
     // validation, checkpoint and model files); the run's figure adds the feature pass.
@@ -435,7 +451,7 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   }
   if (run.rank == 0)
     std::cerr << "train: wrote " << run.out_path << " (epoch " << log.value("model_epoch", 0)
-              << (run.settings.train.keep_best ? ", the lowest validation loss" : ", the last") << "), " << run.log_path
+              << (run.settings.train.keep_best ? ", the lowest validation minFDE6" : ", the last") << "), " << run.log_path
               << " and " << run.checkpoint_path << "\n";
   return 0;
 }

@@ -44,7 +44,7 @@ std::vector<ParamBinding<TrainSettings>> train_bindings() {
       {"train.keep_nearest", &S::keep_nearest, 1.0, 10000.0, 1.0, "count", "Of the kept candidates, this many nearest the ground truth are always in"},
       {"train.val_fraction", &S::val_fraction, 0.0, 0.9, 0.01, "1", "Share of scenes held out for validation, per source (real, synthetic)"},
       {"train.seed", &S::seed, 0.0, 1e9, 1.0, "count", "Seed of initialisation, split, shuffling and augmentation"},
-      {"train.keep_best", &S::keep_best, 0, 1, 1, "bool", "The model file holds the validated epoch with the lowest validation loss (0: the last epoch)"},
+      {"train.keep_best", &S::keep_best, 0, 1, 1, "bool", "The model file holds the validated epoch with the lowest validation minFDE6 (0: the last epoch)"},
   };
 }
 

@@ -138,10 +138,10 @@ TEST(PrimeTrainResume, ADamagedCheckpointStopsTheRunNamingTheFile) {
 
 }  // namespace
 
-// train.keep_best: the model file holds the validated epoch with the lowest validation loss;
+// train.keep_best: the model file holds the validated epoch with the lowest validation minFDE6;
 // off, the last epoch's. A learning rate high enough that validation wanders from epoch to
 // epoch, three epochs, every one validated.
-TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationLoss) {
+TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationMinFde6) {
   const fs::path dir = scratch_dir("train_keep_best");
   for (const bool keep_best : {true, false}) {
     const fs::path out = dir / (keep_best ? "best" : "last") / "m.pt";
@@ -149,18 +149,19 @@ TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationLoss
     std::vector<std::string> args = train_args(out);
     args[6] = "3";          // --epochs 3
     args.back() = std::string("train.keep_best=") + (keep_best ? "1" : "0");
-    // With this seed and rate the second epoch validates best (2 < 1 < 3), so the two choices differ.
-    args.insert(args.end(), {"--param", "train.learning_rate=0.3"});
+    // With this seed and rate the first epoch validates best (minFDE6 1 < 2 < 3), so the two choices differ.
+    args.insert(args.end(), {"--param", "train.learning_rate=0.05"});
     const auto run = run_prime(joined(args) + " --quiet");
     ASSERT_EQ(run.status, 0) << run.err;
     const auto log = nlohmann::json::parse(prime::testing::read_file(out.parent_path() / "training_log.json"));
     std::size_t best_epoch = 0;
-    double best_loss = 0.0;
-    for (const auto& e : log["epochs"]) {
-      ASSERT_TRUE(e.contains("val_loss")) << e.dump();
-      if (best_epoch == 0 || e["val_loss"].get<double>() < best_loss) {
+    double best_fde = 0.0;
+    for (const auto& e : log["epochs"]) {  // the committed samples are synthetic scenes
+      ASSERT_TRUE(e.contains("val_synthetic") && e["val_synthetic"].contains("minFDE6")) << e.dump();
+      const double fde = e["val_synthetic"]["minFDE6"].get<double>();
+      if (best_epoch == 0 || fde < best_fde) {
         best_epoch = e["epoch"].get<std::size_t>();
-        best_loss = e["val_loss"].get<double>();
+        best_fde = fde;
       }
     }
     if (keep_best) EXPECT_NE(best_epoch, 3u) << "the last epoch validated best: the test cannot tell the choices apart";
