@@ -52,7 +52,10 @@ struct TrainSettings {
   bool drop_augmentation = true;     // imperfect tracking: pointwise drops of history points
   double drop_rate_max = 0.6;        // per-sample drop rate drawn from [0, drop_rate_max]
   std::size_t max_candidates = 128;  // candidates kept per training sample (0: all)
-  std::size_t keep_nearest = 16;     // of which the ones nearest the ground truth
+  // Of the kept candidates, the ones nearest the ground truth. One, not a block: F2F attention
+  // sees the whole kept set, and a complete neighbourhood of the truth amid a thin uniform
+  // draw is a density cue that exists only in training (validation scores every candidate).
+  std::size_t keep_nearest = 1;
   double val_fraction = 0.15;        // share of scenes (per source) held out for validation
   std::uint64_t seed = 1;
   bool keep_best = true;             // the model file holds the best-validated epoch, not the last
