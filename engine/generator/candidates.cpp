@@ -24,6 +24,7 @@ std::vector<ParamBinding<SamplingSettings>> sampling_bindings() {
       {"sampling.dt", &S::dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
       {"sampling.low_speed", &S::low_speed, 0.0, 15.0, 0.5, "m/s", "Below this speed lateral profiles are d(s) over the distance driven, not d(t)"},
       {"sampling.state_fallback", &S::state_fallback, 0, 1, 1, "bool", "Targets with no feasible lane candidate get a reference path from their own heading and turn rate (and where every candidate leaves the mapped road surface, off-road is not judged)"},
+      {"sampling.state_beside_lanes", &S::state_beside_lanes, 0, 1, 1, "bool", "The reference from the target's own state is sampled beside the lane paths where it parts from every reachable one within the distance the candidates drive"},
       {"sampling.stop_profiles", &S::stop_profiles, 0, 1, 1, "bool", "End speeds below zero become profiles that stop before the horizon (the grid of end positions goes on)"},
   };
 }
@@ -564,12 +565,26 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   out.feasible.reserve(per_path * (search.paths.size() + 1));
   out.rejected.reserve(per_path * (search.paths.size() + 1));
   for (LanePath& path : search.paths) sample_path(out, std::move(path), ctx);
-  if (out.feasible.empty() && sp.state_fallback) {
+  if (sp.state_fallback) {
     // Off the lane graph, or no lane path drivable: a reference from the target's own state.
-    sample_path(out,
-                state_reference_path(out.state.position, out.state.heading, out.state.speed, out.state.yaw_rate,
-                                     cs.max_curvature, settings.paths),
-                ctx);
+    // Beside reachable lane paths, only where it parts from each of them (see
+    // SamplingSettings::state_beside_lanes) over the farthest distance a profile drives.
+    // As long as the farthest profile drives (a quartic to v_hi drives T (v0 + v_hi) / 2),
+    // with slack; beyond its end a reference goes on straight.
+    const double v0 = std::max(0.0, out.state.speed);
+    const double reach = 0.5 * T * (v0 + std::max(v0, std::min(sp.speed_cap, v0 + sp.speed_span * T)));
+    PathSearchSettings own_length = settings.paths;
+    own_length.forward_m = std::min(settings.paths.forward_m, reach + 10.0);
+    LanePath own = state_reference_path(out.state.position, out.state.heading, out.state.speed, out.state.yaw_rate,
+                                        cs.max_curvature, own_length);
+    bool add = out.feasible.empty();
+    if (!add && sp.state_beside_lanes) {
+      add = std::none_of(out.paths.begin(), out.paths.end(), [&](const PathSummary& p) {
+        return p.reachable() && keeps_offset_ahead(own, out.references[static_cast<std::size_t>(&p - out.paths.data())], reach,
+                                                   settings.paths.duplicate_m);
+      });
+    }
+    if (add) sample_path(out, std::move(own), ctx);
   }
   if (out.feasible.empty() && sp.state_fallback && ctx.check_surface &&
       out.rejected_by_reason[static_cast<std::size_t>(RejectReason::OffRoad)] > 0) {

@@ -31,6 +31,12 @@ struct SamplingSettings {
   // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;
+  // The reference from the target's own state is sampled beside the lane paths too where
+  // it parts from every reachable one over the distance the candidates drive (it does not
+  // keep its offset on any within paths.duplicate_m): a car cutting a corner, turning wider
+  // than the lane's centerline, or pulling forward to wait inside an intersection drives
+  // neither a lane's centreline nor the end offsets across it.
+  bool state_beside_lanes = true;
   // End speeds below zero continue the grid of end positions (s(T) = s0 + T (v0 + v_i) / 2)
   // as profiles that come to rest before T_F, at t = T_F (v0 + v_i) / v0, and stay there: a
   // car stopping at a light within the horizon is sampled as finely as one that keeps going.

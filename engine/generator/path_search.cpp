@@ -17,7 +17,7 @@ std::vector<ParamBinding<PathSearchSettings>> path_bindings() {
       {"paths.backward_m", &S::backward_m, 0.0, 100.0, 5.0, "m", "D_B: how far behind it follows predecessors"},
       {"paths.root_radius_m", &S::root_radius_m, 0.5, 10.0, 0.1, "m", "Lanes whose centerline passes this close to the target start a search"},
       {"paths.root_heading_deg", &S::root_heading_deg, 5.0, 180.0, 5.0, "deg", "Largest heading difference between target and a root lane"},
-      {"paths.neighbour_roots", &S::neighbour_roots, 0, 1, 1, "bool", "Also start on same-direction neighbours of the roots, so lane changes have a path"},
+      {"paths.neighbour_roots", &S::neighbour_roots, 0, 1, 1, "bool", "Also start on same-direction neighbours of the roots (linked by the map, or sharing a boundary where it links none), so lane changes have a path"},
       {"paths.duplicate_m", &S::duplicate_m, 0.0, 5.0, 0.1, "m", "Paths whose centerlines ahead stay this close on average count as one"},
       {"paths.max_paths", &S::max_paths, 1.0, 200.0, 1.0, "count", "Cap on reference paths per target"},
       {"paths.polygon_roots", &S::polygon_roots, 0, 1, 1, "bool", "Lanes whose polygon holds the target are roots too, however far their centerline"},
@@ -146,11 +146,49 @@ double mean_distance_to(const Polyline& line, const std::vector<Vec2>& points) {
   return total / static_cast<double>(points.size());
 }
 
-// Whether two references coincide ahead of the target: their mean distance over the
-// stretch ahead (sampled every 2 m along `a`) stays below `duplicate_m`. Stops as soon as
-// the sum can no longer stay below it, and projects each sample near the previous foot.
-bool coincide_ahead(const LanePath& a, const LanePath& b, double forward_m, double duplicate_m) {
-  const double length = std::min(a.reference.length() - a.target_s, forward_m);
+// Lanes beside `lane` on a side where the map links no neighbour, found from the geometry
+// as Lanelet2's routing graph finds neighbours from shared bounds: a lane driven the same
+// way (heading within `max_heading`) whose boundary on this side passes along this lane's
+// boundary there, at the target's station and one lane width ahead, within a quarter of the
+// lane's own width (so the test scales with the map's lanes, not with one map's metres).
+std::vector<LaneId> boundary_neighbours(const LaneMap& map, const LaneSegment& lane, const Vec2& position, double max_heading) {
+  std::vector<LaneId> out;
+  if (lane.left_boundary.size() < 2 || lane.right_boundary.size() < 2 || lane.centerline.size() < 2) return out;
+  const PolylineProjection left = project_onto(lane.left_boundary, position);
+  const PolylineProjection right = project_onto(lane.right_boundary, position);
+  const auto left_arc = cumulative_arc_length(lane.left_boundary), right_arc = cumulative_arc_length(lane.right_boundary);
+  const Vec2 pl = point_at(lane.left_boundary, left_arc, left.s), pr = point_at(lane.right_boundary, right_arc, right.s);
+  const double width = (pl - pr).norm();
+  if (!(width > 0.5)) return out;
+  const double heading = project_onto(lane.centerline, position).heading;
+  const double tolerance = 0.25 * width;
+  for (const bool on_left : {true, false}) {
+    if (on_left ? lane.left_neighbour.has_value() : lane.right_neighbour.has_value()) continue;
+    const Polyline& own = on_left ? lane.left_boundary : lane.right_boundary;
+    const auto& arc = on_left ? left_arc : right_arc;
+    const double s0 = on_left ? left.s : right.s;
+    const Vec2 here = on_left ? pl : pr;
+    const Vec2 ahead = point_at(own, arc, std::min(arc.back(), s0 + width));
+    for (const LaneHit& hit : map.lanes_within(here, width)) {
+      const LaneSegment* other = map.find(hit.id);
+      if (hit.id == lane.id || !drivable(*other) || std::abs(wrap_angle(hit.heading - heading)) > max_heading) continue;
+      const Polyline& shared = on_left ? other->right_boundary : other->left_boundary;
+      if (shared.size() < 2) continue;
+      // The other lane's centre lies on this side, and its facing boundary runs along ours.
+      const Vec2 to_other = point_at(other->centerline, cumulative_arc_length(other->centerline), hit.s) - here;
+      const double side = std::cos(heading) * to_other.y() - std::sin(heading) * to_other.x();
+      if ((side > 0) != on_left) continue;
+      if (distance_to(shared, here) <= tolerance && distance_to(shared, ahead) <= tolerance) out.push_back(hit.id);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// Projects each sample near the previous foot.
+bool coincide_ahead(const LanePath& a, const LanePath& b, double ahead_m, double duplicate_m) {
+  const double length = std::min(a.reference.length() - a.target_s, ahead_m);
   if (length <= 0.0) return 0.0 < duplicate_m;
   constexpr double kStep = 2.0;
   const double samples = std::floor(length / kStep) + 1.0;
@@ -167,7 +205,22 @@ bool coincide_ahead(const LanePath& a, const LanePath& b, double forward_m, doub
   return total / samples < duplicate_m;
 }
 
-}  // namespace
+bool keeps_offset_ahead(const LanePath& a, const LanePath& b, double ahead_m, double tolerance_m) {
+  const double length = std::min(a.reference.length() - a.target_s, ahead_m);
+  constexpr double kStep = 2.0;
+  const double samples = std::floor(std::max(length, 0.0) / kStep) + 1.0;
+  const double budget = tolerance_m * samples;
+  double hint = b.target_s;
+  double d0 = 0.0, total = 0.0;
+  for (double ds = 0.0; ds <= length || ds == 0.0; ds += kStep) {
+    const PathProjection foot = b.reference.project_near(a.reference.at(a.target_s + ds).position, hint);
+    hint = foot.s;
+    if (ds == 0.0) d0 = foot.d;
+    total += std::abs(foot.d - d0);
+    if (total >= budget) return false;
+  }
+  return total / samples < tolerance_m;
+}
 
 PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double heading,
                               const std::vector<Vec2>& history, const PathSearchSettings& settings) {
@@ -195,6 +248,9 @@ PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double h
             std::find(roots.begin(), roots.end(), n->id) == roots.end())
           roots.push_back(n->id);
       }
+      // Where the map links none on a side, the lane that shares the boundary there.
+      for (LaneId id : boundary_neighbours(map, *lane, position, max_heading))
+        if (std::find(roots.begin(), roots.end(), id) == roots.end()) roots.push_back(id);
     }
   }
   result.roots = roots.size();

@@ -51,6 +51,17 @@ struct PathSearchResult {
 PathSearchResult search_paths(const LaneMap& map, const Vec2& position, double heading,
                               const std::vector<Vec2>& history, const PathSearchSettings& settings);
 
+// Whether two references coincide ahead of the target: their mean distance over the first
+// `ahead_m` metres ahead of `a`'s target point (sampled every 2 m along `a`) stays below
+// `duplicate_m`. Stops as soon as the sum can no longer stay below it.
+bool coincide_ahead(const LanePath& a, const LanePath& b, double ahead_m, double duplicate_m);
+
+// Whether `a` runs parallel to `b` ahead of the target: the offset from `b` of the points of
+// `a` over its first `ahead_m` metres (every 2 m) stays, on average, within `tolerance_m` of
+// its offset at the target. A target that drives along `a` then keeps its offset on `b`,
+// which `b`'s candidates hold.
+bool keeps_offset_ahead(const LanePath& a, const LanePath& b, double ahead_m, double tolerance_m);
+
 // The fallback reference from the estimated state: straight behind the target for D_B, then
 // ahead along its heading with the curvature its turn rate gives (yaw_rate / speed, capped
 // at `max_curvature`) until it has turned a quarter circle, straight after that, for D_F.
