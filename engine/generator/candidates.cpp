@@ -581,7 +581,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
     if (!add && sp.state_beside_lanes) {
       add = std::none_of(out.paths.begin(), out.paths.end(), [&](const PathSummary& p) {
         return p.reachable() && keeps_offset_ahead(own, out.references[static_cast<std::size_t>(&p - out.paths.data())], reach,
-                                                   settings.paths.duplicate_m);
+                                                   0.5 * sp.lane_width);
       });
     }
     if (add) sample_path(out, std::move(own), ctx);

@@ -32,10 +32,10 @@ struct SamplingSettings {
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;
   // The reference from the target's own state is sampled beside the lane paths too where
-  // it parts from every reachable one over the distance the candidates drive (it does not
-  // keep its offset on any within paths.duplicate_m): a car cutting a corner, turning wider
-  // than the lane's centerline, or pulling forward to wait inside an intersection drives
-  // neither a lane's centreline nor the end offsets across it.
+  // it parts from every reachable one over the distance the candidates drive (its offset on
+  // each strays on average by more than lane_width / 2, the band a path's end offsets
+  // span): a car that turns wider than the lane's centreline, or pulls forward to wait
+  // inside an intersection while its lane bends away, drives none of those candidates.
   bool state_beside_lanes = true;
   // End speeds below zero continue the grid of end positions (s(T) = s0 + T (v0 + v_i) / 2)
   // as profiles that come to rest before T_F, at t = T_F (v0 + v_i) / v0, and stay there: a
