@@ -31,6 +31,12 @@ struct SamplingSettings {
   // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;
+  // The reference from the target's own state is sampled beside the lane paths too where
+  // it parts from every reachable one over the distance the candidates drive (its offset on
+  // each strays on average by more than lane_width / 2, the band a path's end offsets
+  // span): a car that turns wider than the lane's centreline, or pulls forward to wait
+  // inside an intersection while its lane bends away, drives none of those candidates.
+  bool state_beside_lanes = true;
   // End speeds below zero continue the grid of end positions (s(T) = s0 + T (v0 + v_i) / 2)
   // as profiles that come to rest before T_F, at t = T_F (v0 + v_i) / v0, and stay there: a
   // car stopping at a light within the horizon is sampled as finely as one that keeps going.
