@@ -18,6 +18,18 @@ torch::Tensor norm_last(torch::nn::GroupNorm& norm, const torch::Tensor& x) {
   return norm(x.reshape({-1, shape.back()})).reshape(shape);
 }
 
+// encoder(x) on the rows of x listed in rows alone, the other rows of the result zero
+// ([M, ...] -> [M, H]): padded paths and agents cost nothing, and nothing downstream reads
+// their rows (P2T and A2A are per path, A2A masks padded agents, P2F masks other paths'
+// waypoints, and only real paths' target rows are gathered).
+template <class Encoder>
+torch::Tensor encode_rows(Encoder& encoder, const torch::Tensor& x, const torch::Tensor& rows) {
+  const torch::Tensor encoded = encoder(x.index_select(0, rows));
+  auto shape = encoded.sizes().vec();
+  shape[0] = x.size(0);
+  return torch::zeros(shape, encoded.options()).index_copy(0, rows, encoded);
+}
+
 torch::Tensor from_floats(const std::vector<float>& v, std::vector<int64_t> shape) {
   return torch::from_blob(const_cast<float*>(v.data()), shape, torch::kFloat32).clone();
 }
@@ -112,22 +124,34 @@ torch::Tensor PrimeNetImpl::forward(const BatchTensors& in) {
   const double scale = 1.0 / settings.input_scale_m;
   const auto scaled = [&](const torch::Tensor& x) { return x * scale; };
 
+  // Only real paths, agents and (path, agent) tracks are encoded (encode_rows): in a padded
+  // batch a good part of the rows are padding.
+  const torch::Tensor path_rows = in.path_mask.reshape({B * J}).nonzero().squeeze(1);
+  const torch::Tensor agent_rows = in.agent_mask.reshape({B * A}).nonzero().squeeze(1);
   // Paths: [B*J, P, H].
-  const torch::Tensor path_seq = path_encoder(scaled(in.paths).reshape({B * J, P, 2}));
+  const torch::Tensor path_seq = encode_rows(path_encoder, scaled(in.paths).reshape({B * J, P, 2}), path_rows);
 
   // Tracks: [B*J, A, H], one encoding per (path, agent).
   const torch::Tensor b_flag = in.tracks.narrow(4, 4, 1);
+  // A track's (x, y) and flags are the same on every path (only (s, d) depend on the
+  // path): the Cartesian branch encodes each agent once, from the first path's copy.
+  const auto first = in.tracks.select(1, 0);  // [B, A, T, 5]
+  const auto agent_xy = torch::cat({scaled(first.narrow(3, 0, 2)), first.narrow(3, 4, 1)}, 3).reshape({B * A, T, 3});
+  const torch::Tensor xy_encoded = encode_rows(track_xy, agent_xy, agent_rows);  // [B*A, H]
   torch::Tensor tracks;
   if (settings.use_frenet) {
-    const auto xy = torch::cat({scaled(in.tracks.narrow(4, 0, 2)), b_flag}, 4).reshape({B * J * A, T, 3});
+    const torch::Tensor track_rows =
+        in.path_mask.unsqueeze(2).logical_and(in.agent_mask.unsqueeze(1)).reshape({B * J * A}).nonzero().squeeze(1);
+    // Row (b, j, a) of the tracks takes row (b, a) of the Cartesian encoding.
+    const torch::Tensor agent_of_track = torch::div(track_rows, J * A, "floor") * A + torch::remainder(track_rows, A);
     const auto sd = torch::cat({scaled(in.tracks.narrow(4, 2, 2)), b_flag}, 4).reshape({B * J * A, T, 3});
-    const auto fused = track_fuse(torch::cat({track_xy(xy), track_sd(sd)}, 1));
-    tracks = leaky(norm_last(track_fuse_norm, fused)).reshape({B * J, A, H});
+    const auto fused = track_fuse(torch::cat({xy_encoded.index_select(0, agent_of_track),
+                                              track_sd(sd.index_select(0, track_rows))}, 1));
+    const auto real = leaky(norm_last(track_fuse_norm, fused));
+    tracks = torch::zeros({B * J * A, H}, real.options()).index_copy(0, track_rows, real).reshape({B * J, A, H});
   } else {
-    // Without (s, d) a track reads the same on every path: encode it once.
-    const auto first = in.tracks.select(1, 0);  // [B, A, T, 5]
-    const auto xy = torch::cat({scaled(first.narrow(3, 0, 2)), first.narrow(3, 4, 1)}, 3).reshape({B * A, T, 3});
-    tracks = track_xy(xy).reshape({B, 1, A, H}).expand({B, J, A, H}).reshape({B * J, A, H});
+    // Without (s, d) a track reads the same on every path.
+    tracks = xy_encoded.reshape({B, 1, A, H}).expand({B, J, A, H}).reshape({B * J, A, H});
   }
   // P2T: each track attends to its path's waypoints; A2A: agents attend to each other.
   const torch::Tensor x = p2t(tracks, path_seq);
@@ -138,7 +162,9 @@ torch::Tensor PrimeNetImpl::forward(const BatchTensors& in) {
 
   // Futures: [B, N, H]; P2F attends to the waypoints of the candidate's own path only.
   const torch::Tensor fut_in = settings.use_frenet ? scaled(in.futures) : scaled(in.futures.narrow(3, 0, 2));
-  const torch::Tensor fut = future_encoder(fut_in.reshape({B * N, F, fut_in.size(3)})).reshape({B, N, H});
+  const torch::Tensor candidate_rows = in.candidate_mask.reshape({B * N}).nonzero().squeeze(1);
+  const torch::Tensor fut =
+      encode_rows(future_encoder, fut_in.reshape({B * N, F, fut_in.size(3)}), candidate_rows).reshape({B, N, H});
   const torch::Tensor waypoint_path = torch::arange(J, torch::kInt64).repeat_interleave(P);  // [J*P]
   const torch::Tensor own_path = in.candidate_path.unsqueeze(-1).eq(waypoint_path.reshape({1, 1, J * P}));  // [B, N, J*P]
   torch::Tensor z = p2f(fut, path_seq.reshape({B, J * P, H}), own_path);
@@ -198,8 +224,7 @@ double forward_flops(const ModelSettings& s, std::size_t paths, std::size_t agen
   const auto encoder = [&](double in, double steps_out) { return steps_out * 3.0 * in * C + lstm(C, H, steps_out); };
   double macs = 0.0;
   macs += J * (P * 3.0 * 2.0 * C + 2.0 * lstm(C, H / 2.0, P));  // path encoder
-  const double track_rows = s.use_frenet ? J * A : A;
-  macs += track_rows * encoder(3.0, T);
+  macs += A * encoder(3.0, T);  // the Cartesian branch, once per agent
   if (s.use_frenet) macs += J * A * (encoder(3.0, T) + 2.0 * H * H);
   const auto attention = [&](double lq, double lk) { return 2.0 * lq * H * H + 2.0 * lk * H * H + 2.0 * lq * lk * H; };
   macs += J * attention(A, P);                   // P2T (keys/values of the path's waypoints)
