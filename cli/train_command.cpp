@@ -36,6 +36,7 @@
 #include <optional>
 #include <random>
 #include <set>
+#include <time.h>
 
 namespace prime::cli {
 
@@ -287,6 +288,13 @@ double load_average() {
   return one_minute;
 }
 
+// This process's CPU time (every thread), for rates that mean something on a shared machine.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // The progress line on stderr (never stdout): this epoch's bar, its ETA, and the run's
 // ETA (the rest of this epoch, then each epoch left at this rate plus the last validation
 // and file writing seen, overhead_s).
@@ -365,6 +373,7 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
   double overhead_s = 0.0;  // validation and files of the last epoch, for the run's ETA
   for (std::size_t epoch = first_epoch; epoch < run.settings.train.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
+    const double epoch_cpu_start = process_cpu_seconds();
     const EpochStats stats = method.train_epoch(parts.train, epoch, progress_bar(run, epoch, overhead_s));
     const auto val_start = Clock::now();
     // Validation scores every candidate of every validation sample: on big sets it costs a
@@ -387,7 +396,7 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
       entry["train_samples_per_cpu_s"] = static_cast<double>(stats.samples) / run.world_size / stats.cpu_seconds;
     }
     if (stats.tracks_encoded > 0) {
-      // Of what the forward passes encoded, the share that was real, not padding.
+      // Of the padded micro-batches' tracks and candidates, the share that was real.
       entry["padding"] = {{"tracks_real_share", static_cast<double>(stats.tracks_real) / static_cast<double>(stats.tracks_encoded)},
                           {"candidates_real_share",
                            static_cast<double>(stats.candidates) / static_cast<double>(std::max<std::size_t>(1, stats.candidates_encoded))}};
@@ -406,14 +415,22 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     const double run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
     log["epochs"].back()["epoch_seconds"] = epoch_seconds;
     log["epochs"].back()["end_to_end_samples_per_s"] = static_cast<double>(stats.samples) / epoch_seconds;
+    // Per CPU second of this rank (training, validation, files): the rate on otherwise idle
+    // cores is about this times the ranks, whatever the machine's load was.
+    const double epoch_cpu_seconds = process_cpu_seconds() - epoch_cpu_start;
+    log["epochs"].back()["epoch_cpu_seconds"] = epoch_cpu_seconds;
+    if (epoch_cpu_seconds > 0)
+      log["epochs"].back()["end_to_end_samples_per_cpu_s"] =
+          static_cast<double>(stats.samples) / run.world_size / epoch_cpu_seconds;
     log["run_seconds"] = run_seconds;
     log["run_samples_per_s"] = static_cast<double>(samples_trained) / run_seconds;
     overhead_s = epoch_seconds - stats.seconds;
     if (run.rank != 0) continue;
     write_json(run.log_path, log);
     if (!run.quiet) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end, load %.1f)\n", epoch + 1,
-                 stats.loss, summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds,
+    std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end, %.1f per CPU second of a rank, load %.1f)\n",
+                 epoch + 1, stats.loss, summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds,
+                 epoch_cpu_seconds > 0 ? static_cast<double>(stats.samples) / run.world_size / epoch_cpu_seconds : 0.0,
                  entry["load_average_1min"].get<double>());
   }
   if (run.rank == 0)
