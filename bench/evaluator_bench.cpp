@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <time.h>
 
 namespace {
 
@@ -57,16 +58,32 @@ const BenchData& bench_data() {
   return data;
 }
 
-// sgemm rate of torch::mm on 1024 x 1024 matrices at the current thread count, FLOP/s.
-double sgemm_rate() {
+// This process's CPU time (every thread): on a shared machine, rates per CPU second are
+// what can be compared between runs; wall-clock rates follow the load.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct SgemmRate {
+  double per_s = 0.0, per_cpu_s = 0.0;  // FLOP per wall-clock second, per CPU second
+};
+
+// sgemm rate of torch::mm on 1024 x 1024 matrices at the current thread count.
+SgemmRate sgemm_rates() {
   const auto a = torch::randn({1024, 1024}), b = torch::randn({1024, 1024});
   torch::mm(a, b);
   const int reps = 20;
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
   for (int i = 0; i < reps; ++i) torch::mm(a, b);
+  const double cpu = process_cpu_seconds() - cpu_start;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return 2.0 * 1024.0 * 1024.0 * 1024.0 * reps / s;
+  const double flops = 2.0 * 1024.0 * 1024.0 * 1024.0 * reps;
+  return {flops / s, flops / cpu};
 }
+double sgemm_rate() { return sgemm_rates().per_s; }
 
 void BM_Sgemm(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(0)));
@@ -121,17 +138,22 @@ void BM_EvaluatorTraining(benchmark::State& state) {
   Evaluator model(ModelSettings{}, 1);
   Trainer trainer(model, TrainSettings{});
   std::size_t epoch = 0;
-  double real_share = 0.0;
+  double real_share = 0.0, cpu_seconds = 0.0;
   for (auto _ : state) {
     const EpochStats stats = trainer.train_epoch(batch, epoch++);
+    cpu_seconds += stats.cpu_seconds;
     real_share = static_cast<double>(stats.tracks_real) / static_cast<double>(std::max<std::size_t>(1, stats.tracks_encoded));
   }
   const double flops = training_flops(batch, TrainSettings{});
-  const double rate = sgemm_rate();
+  const SgemmRate rate = sgemm_rates();
+  const double iterations = static_cast<double>(state.iterations());
   state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["sgemm_GFLOPS"] = rate * 1e-9;
-  state.counters["fraction_of_sgemm"] = benchmark::Counter(flops / rate, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["sgemm_GFLOPS"] = rate.per_s * 1e-9;
+  state.counters["fraction_of_sgemm"] = benchmark::Counter(flops / rate.per_s, benchmark::Counter::kIsIterationInvariantRate);
+  // The same per CPU second (the step's and sgemm's), which a loaded machine leaves comparable.
+  state.counters["samples_per_cpu_s"] = cpu_seconds > 0 ? 64.0 * iterations / cpu_seconds : 0.0;
+  state.counters["fraction_of_sgemm_per_cpu_s"] = cpu_seconds > 0 ? flops * iterations / cpu_seconds / rate.per_cpu_s : 0.0;
   state.counters["tracks_real_share"] = real_share;
 }
 BENCHMARK(BM_EvaluatorTraining)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
@@ -154,7 +176,7 @@ void BM_TrainingRunEpoch(benchmark::State& state) {
   Trainer trainer(model, TrainSettings{});
   const std::string checkpoint = (std::filesystem::temp_directory_path() / "evaluator_bench.checkpoint").string();
   std::size_t epoch = 0;
-  double network_seconds = 0.0, total_seconds = 0.0, rebuild_seconds = 0.0;
+  double network_seconds = 0.0, total_seconds = 0.0, rebuild_seconds = 0.0, total_cpu_seconds = 0.0;
   const ParamSet params = default_params();
   const GeneratorSettings generator = GeneratorSettings::from(params);
   for (auto _ : state) {
@@ -165,10 +187,12 @@ void BM_TrainingRunEpoch(benchmark::State& state) {
       benchmark::DoNotOptimize(make_training_example(d.scenes[scene], sample, set, ModelSettings{}));
     }
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = process_cpu_seconds();
     const EpochStats stats = trainer.train_epoch(train, epoch);
     benchmark::DoNotOptimize(trainer.validate(val, PredictSettings{}, 2.0));
     trainer.save_checkpoint(checkpoint, ++epoch, "{}");
     const auto end = std::chrono::steady_clock::now();
+    total_cpu_seconds += process_cpu_seconds() - cpu_start;
     network_seconds += stats.seconds;
     total_seconds += std::chrono::duration<double>(end - start).count();
     rebuild_seconds += std::chrono::duration<double>(start - rebuild_start).count();
@@ -177,6 +201,7 @@ void BM_TrainingRunEpoch(benchmark::State& state) {
   std::filesystem::remove(checkpoint);
   const double iterations = static_cast<double>(state.iterations());
   state.counters["samples_per_s"] = benchmark::Counter(64.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples_per_cpu_s"] = total_cpu_seconds > 0 ? 64.0 * iterations / total_cpu_seconds : 0.0;
   state.counters["network_share"] = total_seconds > 0 ? network_seconds / total_seconds : 0.0;
   state.counters["uncached_samples_per_s"] = 64.0 * iterations / (total_seconds + rebuild_seconds);
   state.counters["cached_speedup"] = (total_seconds + rebuild_seconds) / total_seconds;

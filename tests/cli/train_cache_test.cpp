@@ -62,6 +62,9 @@ TEST(PrimeTrainCache, ARerunReadsTheCachedFeaturesAndTrainsToTheSameWeights) {
   const std::string log = prime::testing::read_file(dir / "training_log.json");
   EXPECT_NE(log.find("\"hit\": true"), std::string::npos) << log;
   EXPECT_NE(log.find("\"mb\":"), std::string::npos) << log;
+  // Every epoch's rates per CPU second of a rank, the training step's and end to end's.
+  EXPECT_NE(log.find("\"train_samples_per_cpu_s\":"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"end_to_end_samples_per_cpu_s\":"), std::string::npos) << log;
 
   // A generator tunable is part of the key: another file, computed afresh.
   const auto other = run_prime(train_command(dir / "c.pt", cache, "--param sampling.dt=0.2"));
