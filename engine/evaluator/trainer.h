@@ -29,9 +29,8 @@ struct EpochStats {
   double samples_per_s = 0.0;
   double cpu_seconds = 0.0;     // this process's CPU time in the epoch (all its threads)
   double learning_rate = 0.0;
-  // Padding: the (path, agent) tracks and the candidates of the padded micro-batches, and
-  // how many of them were real (the rest pad a micro-batch to its largest sample). The
-  // encoders skip the padding; attention and the scoring MLP still run over it.
+  // Padding: the (path, agent) tracks and the candidates the forward passes encoded, and
+  // how many of them were real (the rest pad a micro-batch to its largest sample).
   std::size_t tracks_encoded = 0, tracks_real = 0, candidates_encoded = 0;
   std::size_t steps = 0;        // optimizer steps
 };
