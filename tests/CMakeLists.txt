@@ -12,7 +12,9 @@ function(prime_test_folder name folder)
   target_compile_definitions(${name} PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              PRIME_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+  # Listing a torch-linked test program's tests took 7 s on the loaded 2-core machine, past
+  # the default 5 s discovery limit: give listing time, not only the tests.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
 endfunction()
 
