@@ -1,12 +1,14 @@
 #include "io/interaction.h"
 
 #include "io/csv_table.h"
+#include "io/dense_timeline.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace prime::io {
 
@@ -21,8 +23,8 @@ AgentType interaction_agent_type(std::string_view label) {
 
 namespace {
 
-// Bounds the memory a corrupt frame number can ask for: each track is an array over the
-// whole time line.
+// Frame numbers past this are corrupt; the memory a sparse time line asks for is bounded
+// apart, by check_dense_timeline.
 constexpr std::int64_t kMaxFrame = 1'000'000;
 // Scene timestamps are int64 nanoseconds: +-9e12 ms (285 years around 1970) still fit.
 constexpr double kMaxTimestampMs = 9e12;
@@ -129,6 +131,22 @@ Scene build_scene(const std::vector<Row>& rows, const std::string& source_path, 
     throw ReadError(source_path, "",
                     "expected a time line within int64 nanoseconds, found " + std::to_string(scene.num_steps) +
                         " frames at a median step of " + std::to_string(scene.dt) + " s");
+  // Every track spans the whole time line: a sparse one (rows a million frames apart) must
+  // not turn a small file into GBs of tracks (io/dense_timeline.h). The row named is the one
+  // after the time line's largest hole.
+  {
+    std::unordered_set<std::string_view> track_ids;
+    for (const Row& r : rows) track_ids.insert(r.track_id);
+    auto after_hole = std::prev(frame_time.end());
+    std::int64_t hole = 0;
+    for (auto it = frame_time.begin(), next = std::next(it); next != frame_time.end(); ++it, ++next)
+      if (next->first - it->first > hole) hole = next->first - it->first, after_hole = next;
+    check_dense_timeline(after_hole->second->file, "line " + std::to_string(after_hole->second->line),
+                         track_ids.size(), scene.num_steps, rows.size(),
+                         "frames " + std::to_string(first) + ".." + std::to_string(frame_time.rbegin()->first) +
+                             ", the largest hole " + std::to_string(hole) + " frames up to frame " +
+                             std::to_string(after_hole->first));
+  }
   scene.timestamps_ns.assign(scene.num_steps, 0);
   for (std::size_t k = 0; k < scene.num_steps; ++k)
     scene.timestamps_ns[k] = frame_time.begin()->second->timestamp_ms * 1'000'000 +

@@ -190,6 +190,40 @@ TEST(InteractionChallenge, TimestampsBeyondInt64NanosecondsAreErrors) {
   }
 }
 
+// Every track spans the whole time line, so a sparse time axis would turn a small file into
+// GBs of tracks: two cars seen once each, a million frames apart, asked for 82 MB; a thousand
+// one-row tracks spread over the time line grow with the square of the file. Both are
+// errors naming the row after the largest hole, before anything is allocated.
+TEST(InteractionChallenge, ASparseTimeLineIsAnErrorNotGigabytesOfTracks) {
+  const std::string header = "case_id,track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  const std::string far_apart = header +
+                                "1.0,1.0,0,0,car,0,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,2.0,0,0,car,9,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,1.0,1000000,100000000,car,3,2.0,10,0,0,4.5,1.8\n"
+                                "1.0,2.0,1000000,100000000,car,5,2.0,10,0,0,4.5,1.8\n";
+  const ReadError far = expect_case_error(far_apart, 4, "time line");
+  EXPECT_NE(far.problem().find("2 tracks over 1000001 steps"), std::string::npos) << far.what();
+  EXPECT_NE(far.problem().find("largest hole 1000000 frames up to frame 1000000"), std::string::npos) << far.what();
+  EXPECT_NE(far.problem().find("MB"), std::string::npos) << far.what();
+
+  // 2,000 tracks of one row each, 10 frames apart (about 80 KB): 2,000 x 19,991 entries.
+  std::ostringstream spread;
+  spread << header;
+  for (int t = 0; t < 2000; ++t) spread << "1.0," << t << ".0," << 10 * t << "," << 1000 * t << ",car,0,2.0,10,0,0,4.5,1.8\n";
+  const ReadError quadratic = expect_case_error(spread.str(), 3, "time line");
+  EXPECT_NE(quadratic.problem().find("2000 tracks over 19991 steps"), std::string::npos) << quadratic.what();
+
+  // The same rows over a dense time line (every track at every one of 40 frames) load.
+  std::ostringstream dense;
+  dense << header;
+  for (int f = 0; f < 40; ++f)
+    for (int t = 0; t < 200; ++t) dense << "1.0," << t << ".0," << f << "," << 100 * f << ",car," << f << ",2.0,10,0,0,4.5,1.8\n";
+  const fs::path root = challenge_layout("dense", dense.str());
+  const Scene scene = read_interaction_case((root / "val" / "DR_Tiny_val.csv").string(), 1, nullptr, "dense");
+  EXPECT_EQ(scene.tracks.size(), 200u);
+  EXPECT_EQ(scene.num_steps, 40u);
+}
+
 // Truncations and random byte flips of a challenge file: a ReadError or a scene, never a crash.
 TEST(InteractionCorruption, TruncatedAndFlippedFilesNeverCrash) {
   const std::string csv = challenge_csv();
