@@ -1,9 +1,11 @@
 #include "io/av2.h"
 #include "io/csv_table.h"
+#include "io/dense_timeline.h"
 
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace prime::io {
 
@@ -107,6 +109,13 @@ Scene build_av2_scenario(const std::string& file, const Av2ScenarioRows& rows,
   scene.metadata["city"] = rows.city[0];
 
   std::unordered_map<std::string, std::size_t> track_index;
+  // Every track spans all num_timestamps steps: a table of a few one-row tracks declaring
+  // 100000 steps must not ask for GBs (io/dense_timeline.h).
+  {
+    std::unordered_set<std::string_view> track_ids(rows.track_id.begin(), rows.track_id.end());
+    check_dense_timeline(file, rows.where[0] + ", column num_timestamps", track_ids.size(), scene.num_steps, n,
+                         "num_timestamps " + std::to_string(steps));
+  }
   std::int64_t last_observed = -1;
   bool any_future_row = false;
   for (std::size_t i = 0; i < n; ++i) {

@@ -1,11 +1,13 @@
 #include "io/av2.h"
 #include "io/csv_table.h"
+#include "io/dense_timeline.h"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace prime::io {
 
@@ -71,6 +73,22 @@ Scene read_av2_sensor_log(const std::string& folder) {
                                       : frame_time.begin()->second + std::llround((f - first_frame) * scene.dt * 1e9));
   }
   scene.metadata["first_frame"] = std::to_string(first_frame);
+  // Every track spans the whole time line: a sparse one must not turn a small table into GBs
+  // of tracks (io/dense_timeline.h). The row named is the first of the frame after the
+  // largest hole.
+  {
+    std::unordered_set<std::string_view> uuids;
+    for (std::size_t i = 0; i < t.rows(); ++i) uuids.insert(t.text(i, c_uuid));
+    std::int64_t hole = 0, after_hole = last_frame;
+    for (auto it = frame_time.begin(), next = std::next(it); next != frame_time.end(); ++it, ++next)
+      if (next->first - it->first > hole) hole = next->first - it->first, after_hole = next->first;
+    std::size_t row = 0;
+    while (t.integer(row, c_frame) != after_hole) ++row;
+    check_dense_timeline(tracks_path, "line " + std::to_string(t.line_of(row)), uuids.size(), scene.num_steps, t.rows(),
+                         "frames " + std::to_string(first_frame) + ".." + std::to_string(last_frame) +
+                             ", the largest hole " + std::to_string(hole) + " frames up to frame " +
+                             std::to_string(after_hole));
+  }
 
   std::unordered_map<std::string, std::size_t> track_index;
   for (std::size_t i = 0; i < t.rows(); ++i) {

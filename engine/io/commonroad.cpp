@@ -1,4 +1,5 @@
 #include "io/commonroad.h"
+#include "io/dense_timeline.h"
 
 #include "map/topology.h"
 
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -37,6 +39,7 @@ class CommonRoadReader {
     Vec2 position = Vec2::Zero();
     std::optional<double> heading;
     std::optional<double> speed;
+    std::size_t line = 0;  // of its <state> (or <initialState>) element
   };
 
   struct Obstacle {
@@ -296,6 +299,7 @@ CommonRoadReader::ObstacleState CommonRoadReader::read_state(pugi::xml_node stat
 
   pugi::xml_node time = exact_of(require_child(state, "time"));
   out.step = integer_text(time);
+  out.line = doc_->line_of(state);
   if (out.step < 0) fail(time, "expected a time step >= 0, found " + std::to_string(out.step));
   if (out.step > kMaxTimeStep)
     fail(time, "expected a time step <= " + std::to_string(kMaxTimeStep) + ", found " +
@@ -351,6 +355,26 @@ void CommonRoadReader::build_tracks(std::vector<Obstacle>& obstacles, Scene& sce
   for (const Obstacle& o : obstacles)
     for (const ObstacleState& s : o.states) last_step = std::max(last_step, s.step);
   scene.num_steps = static_cast<std::size_t>(last_step + 1);
+  // Every track spans the whole time line from step 0: a sparse one (a state at step 100000)
+  // must not turn a small file into GBs of tracks (io/dense_timeline.h). The state named is
+  // the first after the time line's largest hole.
+  std::map<std::int64_t, std::size_t> line_of_step;
+  std::size_t observations = 0;
+  for (const Obstacle& o : obstacles) {
+    observations += o.states.size();
+    for (const ObstacleState& s : o.states) line_of_step.emplace(s.step, s.line);
+  }
+  std::int64_t hole = 0, previous = 0;
+  std::pair<std::int64_t, std::size_t> after_hole{last_step, 0};
+  for (const auto& [step, line] : line_of_step) {
+    if (step - previous > hole) hole = step - previous, after_hole = {step, line};
+    previous = step;
+  }
+  if (after_hole.second == 0 && !line_of_step.empty()) after_hole = *line_of_step.rbegin();
+  check_dense_timeline(path_, "line " + std::to_string(after_hole.second), obstacles.size(), scene.num_steps,
+                       observations,
+                       "time steps 0.." + std::to_string(last_step) + ", the largest hole " + std::to_string(hole) +
+                           " steps up to step " + std::to_string(after_hole.first));
 
   for (Obstacle& o : obstacles) {
     Track track;

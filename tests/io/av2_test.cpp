@@ -225,6 +225,40 @@ TEST(Av2ScenarioCsv, BadTablesNameFileLineAndField) {
   check("empty.csv", "", "empty file");
 }
 
+// Every track spans the scene's whole time line (io/dense_timeline.h): a small table whose
+// time axis is sparse is an error naming the row that stretches it, not GBs of tracks.
+TEST(Av2ScenarioCsv, ASparseTimeLineIsAnErrorNotGigabytesOfTracks) {
+  // 100 one-row tracks in a scenario that declares 100000 timestamps: 100 x 100000 entries.
+  std::string sparse = kHeader;
+  for (int t = 0; t < 100; ++t)
+    sparse += "True," + std::to_string(t == 0 ? 7 : 100 + t) + ",vehicle,3," + std::to_string(t * 1000) +
+              ",1.5,2.0,0.0,1.0,0.0,s1,0,9999900000000,100000,7,austin,1,a\n";
+  const fs::path dir = scratch_dir("av2_sparse");
+  write_file(dir / "scenario.csv", sparse);
+  const std::string err = error_of([&] {
+    const fs::path p = dir / "scenario.csv";
+    build_av2_scenario(p.string(), read_av2_scenario_csv(p.string()), std::make_shared<LaneMap>());
+  });
+  EXPECT_NE(err.find("line 2, column num_timestamps"), std::string::npos) << err;
+  EXPECT_NE(err.find("100 tracks over 100000 steps"), std::string::npos) << err;
+}
+
+TEST(Av2Sensor, ASparseTimeLineIsAnErrorNotGigabytesOfTracks) {
+  // Two boxes seen in frame 0 and again in frame 1000000 (a million frames of 100 ms).
+  const fs::path dir = scratch_dir("av2_sensor_sparse") / "log";
+  const std::string csv =
+      "timestamp_ns,frame,track_uuid,category,x_city,y_city,heading_city,length_m,width_m\n"
+      "0,0,a,REGULAR_VEHICLE,1,2,0,4.5,1.8\n"
+      "0,0,b,REGULAR_VEHICLE,5,2,0,4.5,1.8\n"
+      "100000000000000,1000000,a,REGULAR_VEHICLE,1,2,0,4.5,1.8\n"
+      "100000000000000,1000000,b,REGULAR_VEHICLE,5,2,0,4.5,1.8\n";
+  write_file(dir / "tracks_city.csv", csv);
+  const std::string err = error_of([&] { read_av2_sensor_log(dir.string()); });
+  EXPECT_NE(err.find((dir / "tracks_city.csv").string() + ": line 4"), std::string::npos) << err;
+  EXPECT_NE(err.find("2 tracks over 1000001 steps"), std::string::npos) << err;
+  EXPECT_NE(err.find("largest hole 1000000 frames up to frame 1000000"), std::string::npos) << err;
+}
+
 TEST(Av2MapJson, BadArchivesNameTheJsonPath) {
   const auto lane = [](const std::string& id, const std::string& left, const std::string& succ) {
     return "\"" + id + "\": {\"id\": " + id + ", \"is_intersection\": false, \"lane_type\": \"VEHICLE\", " +

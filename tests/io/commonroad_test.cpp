@@ -732,6 +732,21 @@ TEST(CommonRoadTiny, DuplicateTimeStepInOneObstacle) {
   expect_mentions(e, "step 1 again in <dynamicObstacle id=\"8\">");
 }
 
+// Every track spans the time line from step 0 (io/dense_timeline.h): 30 obstacles seen once
+// each, 3400 steps apart, would take 30 x 98601 entries. The error names the first state
+// after the largest hole instead of allocating them.
+TEST(CommonRoadTiny, ASparseTimeLineIsAnErrorNotGigabytesOfTracks) {
+  std::string body = lanelet_xml("id=\"1\"", 0.0);
+  for (int i = 0; i < 30; ++i) body += dynamic_obstacle_xml(8 + i, "car", {{3400L * i, 1, 1, 0, 5}});
+  const std::string text = scenario_xml(body);
+  const auto second = text.find("<initialState>", text.find("<dynamicObstacle id=\"9\">"));
+  const std::size_t line =
+      1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<long>(second), '\n'));
+  const ReadError e = expect_read_error(write_scenario("sparse_time_line", text), line);
+  expect_mentions(e, "30 tracks over 98601 steps");
+  expect_mentions(e, "largest hole 3400 steps up to step 3400");
+}
+
 TEST(CommonRoadTiny, NegativeTimeStep) {
   const std::string text = scenario_xml(
       lanelet_xml("id=\"1\"", 0.0) + dynamic_obstacle_xml(8, "car", {{0, 1, 1, 0, 5}, {-3, 2, 1, 0, 5}}));
