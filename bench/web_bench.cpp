@@ -30,7 +30,8 @@ struct WarmServer {
     options.port = 0;
     options.log_requests = false;
     options.workbench.data_root = std::string(PRIME_SOURCE_DIR) + "/samples";
-    options.workbench.result_cache = 4096;
+    options.workbench.caches.result_entries = 4096;
+    options.workbench.caches.predictions_mb = options.workbench.caches.figures_mb = 4096.0;
     server = std::make_unique<prime::web::Server>(options);
     port = server->bind();
     thread = std::thread([this] { server->run(); });

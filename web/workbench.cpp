@@ -101,12 +101,23 @@ struct Workbench::Impl {
 
   explicit Impl(WorkbenchOptions o)
       : options(std::move(o)),
-        scenes(options.scene_cache),
-        grid_scenes(options.scene_cache),
-        scene_documents(options.scene_cache),
-        predictions(options.result_cache),
-        figures(options.result_cache) {
+        scenes(options.caches.scene_entries, megabytes_to_bytes(options.caches.scenes_mb), &approximate_bytes),
+        grid_scenes(options.caches.scene_entries, megabytes_to_bytes(options.caches.grid_scenes_mb), &approximate_bytes),
+        scene_documents(options.caches.scene_entries, megabytes_to_bytes(options.caches.scene_documents_mb),
+                        &approximate_bytes),
+        predictions(options.caches.result_entries, megabytes_to_bytes(options.caches.predictions_mb), &approximate_bytes),
+        figures(options.caches.result_entries, megabytes_to_bytes(options.caches.figures_mb), &approximate_bytes) {
     renderers.resize(std::max<std::size_t>(1, options.render_workers));
+  }
+
+  // Each cache's declared bounds and what it holds now (/api/health, bench/load/run.sh).
+  json caches_json() const {
+    const auto one = [](const auto& cache) {
+      return json{{"entries", cache.size()}, {"max_entries", cache.max_entries()},
+                  {"mb", static_cast<double>(cache.bytes()) / 1e6}, {"max_mb", static_cast<double>(cache.max_bytes()) / 1e6}};
+    };
+    return {{"scenes", one(scenes)}, {"grid_scenes", one(grid_scenes)}, {"scene_documents", one(scene_documents)},
+            {"predictions", one(predictions)}, {"figures", one(figures)}, {"max_mb", options.caches.total_mb()}};
   }
 
   const io::SceneEntry& entry(const std::string& id, const std::string& field) const {
@@ -208,7 +219,8 @@ std::size_t Workbench::scene_count() const { return impl_->index.scenes.size(); 
 
 json Workbench::health() const {
   return {{"status", "ok"}, {"scenes", impl_->index.scenes.size()}, {"data", impl_->index.root},
-          {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}, {"methods", methods()["methods"]}};
+          {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}, {"methods", methods()["methods"]},
+          {"caches", impl_->caches_json()}};
 }
 
 json Workbench::methods() const {

@@ -10,6 +10,7 @@
 #include "params/param_spec.h"
 #include "pipeline/cancellation.h"
 #include "web/api_error.h"
+#include "web/cache_budget.h"
 #include "web/reply_budget.h"
 #include "web/limits.h"
 
@@ -34,8 +35,7 @@ struct WorkbenchOptions {
   std::shared_ptr<const Evaluator> model;  // null: candidates only, no scores
   std::string model_path;                  // shown in answers
   std::string model_message;               // why there is no model, when there is none
-  std::size_t scene_cache = 16;            // loaded scenes kept
-  std::size_t result_cache = 128;          // predict answers and figures kept
+  CacheBudget caches;                      // what the caches may hold, in MB (web/cache_budget.h)
   std::size_t render_workers = 2;          // one PNG context per worker index
   std::size_t max_jobs = 8;                // failure jobs kept (finished ones are evicted first)
   ReplyBudget budget;                      // what one predict reply may carry
