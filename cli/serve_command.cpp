@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <malloc.h>
 #include <thread>
 
 namespace prime::cli {
@@ -57,6 +58,10 @@ void apply_access_options(const ParsedArgs& args, web::ServerOptions& options) {
 }
 
 int serve(const ParsedArgs& args) {
+  // A few malloc arenas, not glibc's 8 per core: each of the server's threads (HTTP pool,
+  // workers) would otherwise keep an arena of its own, with its own free memory (see the
+  // trim below). Set before any thread starts.
+  mallopt(M_ARENA_MAX, 4);
   web::ServerOptions options;
   options.host = args.get("host").value_or("127.0.0.1");
   options.port = static_cast<int>(args.get_count("port", 8080));
@@ -114,7 +119,19 @@ int serve(const ParsedArgs& args) {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
   std::thread listener([&server] { server.run(); });
-  while (!stop_requested.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // Freed memory goes back to the system every kTrimInterval: start_torch_program turns glibc's
+  // own trimming off (large tensors would otherwise pay page faults on every op), so without
+  // this every thread's arena keeps the high-water mark of the replies, figures and tensors it
+  // ever held, and resident memory climbs for as long as the server runs (bench/load/run.sh).
+  constexpr auto kTrimInterval = std::chrono::seconds(5);
+  auto last_trim = std::chrono::steady_clock::now();
+  while (!stop_requested.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (std::chrono::steady_clock::now() - last_trim >= kTrimInterval) {
+      malloc_trim(0);
+      last_trim = std::chrono::steady_clock::now();
+    }
+  }
   std::cerr << "stopping: finishing the requests in progress\n";
   server.stop();
   listener.join();

@@ -102,17 +102,20 @@ table "$work/load.txt" "== load: ${load_s} s, ${connections} connections, 2 wrk 
 echo "resident memory during the load, every ${interval} s: ${rss_during[*]} MB; after it: $(rss_mb) MB"
 echo "machine load average (1/5/15 min) before: $load_before, after: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
 
-# What the caches may hold: their declared sizes are entry counts (WorkbenchOptions:
-# scene_cache 16 scenes, result_cache 128 predict answers and 128 figures); in MB that is
-# the count times the largest answer of each kind this mix asks for, measured here.
-first=${scenes%%,*}
-predict_bytes=$(curl -s -o /dev/null -w '%{size_download}' -H 'Content-Type: application/json' \
-  -d "{\"scene\": \"$first\", \"states\": \"feasible\", \"params\": {\"constraints.max_curvature\": 0.4}}" "$base/api/predict")
-svg_bytes=$(curl -s -o /dev/null -w '%{size_download}' "$base/api/figure.svg?scene=$first&size=800x600")
-scene_bytes=$(curl -s -o /dev/null -w '%{size_download}' "$base/api/scenes/$first")
-awk -v p="$predict_bytes" -v f="$svg_bytes" -v s="$scene_bytes" 'BEGIN {
-  printf "declared cache bounds: 128 predict answers x %.2f MB + 128 figures x %.2f MB + 16 scene documents x %.2f MB = %.0f MB (plus 16 loaded scenes)\n",
-    p / 1048576, f / 1048576, s / 1048576, (128 * p + 128 * f + 16 * s) / 1048576 }'
+# What the caches may hold: declared in MB (web/cache_budget.h), reported by /api/health
+# with what each holds now.
+caches_line() {
+  curl -s --max-time 10 "$base/api/health" | python3 -c '
+import json, sys
+c = json.load(sys.stdin)["caches"]
+print("  ".join("%s %.1f/%.0f MB (%d)" % (k, v["mb"], v["max_mb"], v["entries"]) for k, v in c.items() if k != "max_mb")
+      + "  declared total %.0f MB" % c["max_mb"])' 2> /dev/null || echo "(health did not answer within 10 s)"
+}
+cache_mb() {
+  curl -s --max-time 10 "$base/api/health" |
+    python3 -c 'import json, sys; c = json.load(sys.stdin)["caches"]; print("%.1f" % sum(v["mb"] for k, v in c.items() if k != "max_mb"))' 2> /dev/null || echo "?"
+}
+echo "caches after the load: $(caches_line)"
 
 if [[ $soak_s -gt 0 ]]; then
   warmup=$(( soak_s / 5 > 60 ? soak_s / 5 : 60 ))
@@ -126,11 +129,12 @@ if [[ $soak_s -gt 0 ]]; then
     elapsed=$(( $(date +%s) - start ))
     mb=$(rss_mb)
     echo "$elapsed $mb" >> "$work/rss.txt"
-    printf '  t=%4d s  rss %8s MB\n' "$elapsed" "$mb"
+    printf '  t=%4d s  rss %8s MB  caches %6s MB\n' "$elapsed" "$mb" "$(cache_mb)"
     sleep "$interval"
   done
   wait "$wrk_pid" || { cat "$work/soak.txt"; exit 2; }
   table "$work/soak.txt" "== soak traffic" || status=1
+  echo "caches after the soak: $(caches_line)"
   echo "machine load average (1/5/15 min) after the soak: $(cut -d' ' -f1-3 /proc/loadavg)"
   awk -v warmup="$warmup" '
     $1 >= warmup { n++; t[n] = $1; m[n] = $2; if (n == 1 || $2 < lo) lo = $2; if (n == 1 || $2 > hi) hi = $2 }

@@ -129,3 +129,40 @@ TEST(RequestLimits, ARequestPastItsTimeBudgetIs504AndTheServerServesOn) {
 }
 
 }  // namespace
+
+// The caches' bounds are declared in MB (web/cache_budget.h), reported by /api/health with
+// what each holds, and enforced: with a predictions budget between the size of an answer
+// without states and one with every state, the first is kept and the second never is, and
+// the bytes held stay within the budget.
+TEST(CacheBudget, HealthReportsEveryCacheInMegabytesAndTheServerKeepsToThem) {
+  json full, lean;
+  std::size_t full_bytes = 0, lean_bytes = 0;
+  {
+    TestServer measure;
+    const std::string id = first_scene_id(measure);
+    full = {{"scene", id}, {"states", "all"}};
+    lean = {{"scene", id}, {"states", "none"}, {"params", {{"constraints.max_curvature", 0.25}}}};
+    full_bytes = measure.post_json("/api/predict", full).body.size();
+    lean_bytes = measure.post_json("/api/predict", lean).body.size();
+  }
+  ASSERT_GT(full_bytes, 2 * lean_bytes);
+  auto options = test_options();
+  const double budget_mb = 1.5 * static_cast<double>(lean_bytes) / 1e6;
+  options.workbench.caches.predictions_mb = budget_mb;
+  TestServer server(options);
+  ASSERT_EQ(server.post_json("/api/predict", full).status, 200);
+  EXPECT_EQ(server.post_json("/api/predict", full).header("X-Prime-Cache"), "miss");
+  ASSERT_EQ(server.post_json("/api/predict", lean).status, 200);
+  EXPECT_EQ(server.post_json("/api/predict", lean).header("X-Prime-Cache"), "hit");
+
+  const json caches = server.get("/api/health").json()["caches"];
+  for (const char* name : {"scenes", "grid_scenes", "scene_documents", "predictions", "figures"}) {
+    ASSERT_TRUE(caches.contains(name)) << caches.dump();
+    EXPECT_GT(caches[name]["max_mb"].get<double>(), 0.0) << name;
+    EXPECT_LE(caches[name]["mb"].get<double>(), caches[name]["max_mb"].get<double>()) << name;
+  }
+  EXPECT_NEAR(caches["predictions"]["max_mb"].get<double>(), budget_mb, 1e-6);
+  EXPECT_GT(caches["predictions"]["mb"].get<double>(), 0.0);
+  EXPECT_GT(caches["scenes"]["mb"].get<double>(), 0.0);
+  EXPECT_GT(caches["max_mb"].get<double>(), 0.0);
+}
