@@ -58,10 +58,13 @@ void apply_access_options(const ParsedArgs& args, web::ServerOptions& options) {
 }
 
 int serve(const ParsedArgs& args) {
-  // A few malloc arenas, not glibc's 8 per core: each of the server's threads (HTTP pool,
-  // workers) would otherwise keep an arena of its own, with its own free memory (see the
-  // trim below). Set before any thread starts.
-  mallopt(M_ARENA_MAX, 4);
+  // Two malloc arenas, not glibc's 8 per core. With a model, start_torch_program turns glibc's
+  // trimming off (large tensors would otherwise pay page faults on every op), so each arena
+  // keeps the high-water mark of what it ever held: with an arena per thread (HTTP pool,
+  // workers) resident memory climbed for as long as the soak ran, each thread in turn
+  // reaching its own peak. Two arenas share their free memory among all threads, so the
+  // high-water mark is reached once, in warm-up (bench/load/run.sh). Set before any thread.
+  mallopt(M_ARENA_MAX, 2);
   web::ServerOptions options;
   options.host = args.get("host").value_or("127.0.0.1");
   options.port = static_cast<int>(args.get_count("port", 8080));
@@ -119,19 +122,7 @@ int serve(const ParsedArgs& args) {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
   std::thread listener([&server] { server.run(); });
-  // Freed memory goes back to the system every kTrimInterval: start_torch_program turns glibc's
-  // own trimming off (large tensors would otherwise pay page faults on every op), so without
-  // this every thread's arena keeps the high-water mark of the replies, figures and tensors it
-  // ever held, and resident memory climbs for as long as the server runs (bench/load/run.sh).
-  constexpr auto kTrimInterval = std::chrono::seconds(5);
-  auto last_trim = std::chrono::steady_clock::now();
-  while (!stop_requested.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (std::chrono::steady_clock::now() - last_trim >= kTrimInterval) {
-      malloc_trim(0);
-      last_trim = std::chrono::steady_clock::now();
-    }
-  }
+  while (!stop_requested.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::cerr << "stopping: finishing the requests in progress\n";
   server.stop();
   listener.join();

@@ -145,7 +145,7 @@ if [[ $soak_s -gt 0 ]]; then
       variation = (hi - lo) / lo * 100
       printf "after warm-up: %d samples, rss %.1f .. %.1f MB, variation %.1f %%, trend %+.2f MB/min\n", n, lo, hi, variation, num / den * 60
       if (variation < 10) print "verdict: resident memory stops growing (varies by less than 10 % after warm-up)"
-      else { print "verdict: resident memory still GROWS after warm-up (varies by 10 % or more)"; exit 1 }
+      else { printf "verdict: resident memory varies by 10 %% or more after warm-up (%s)\n", (num / den > 0 ? "and grows" : "without growing"); exit 1 }
     }' "$work/rss.txt" || status=1
 fi
 exit $status
