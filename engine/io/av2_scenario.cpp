@@ -113,7 +113,7 @@ Scene build_av2_scenario(const std::string& file, const Av2ScenarioRows& rows,
   // 100000 steps must not ask for GBs (io/dense_timeline.h).
   {
     std::unordered_set<std::string_view> track_ids(rows.track_id.begin(), rows.track_id.end());
-    check_dense_timeline(file, rows.where[0] + ", column num_timestamps", track_ids.size(), scene.num_steps, n,
+    check_dense_timeline(file, rows.where[0] + ", column num_timestamps", track_ids.size(), scene.num_steps, scene.dt, n,
                          "num_timestamps " + std::to_string(steps));
   }
   std::int64_t last_observed = -1;

@@ -84,7 +84,7 @@ Scene read_av2_sensor_log(const std::string& folder) {
       if (next->first - it->first > hole) hole = next->first - it->first, after_hole = next->first;
     std::size_t row = 0;
     while (t.integer(row, c_frame) != after_hole) ++row;
-    check_dense_timeline(tracks_path, "line " + std::to_string(t.line_of(row)), uuids.size(), scene.num_steps, t.rows(),
+    check_dense_timeline(tracks_path, "line " + std::to_string(t.line_of(row)), uuids.size(), scene.num_steps, scene.dt, t.rows(),
                          "frames " + std::to_string(first_frame) + ".." + std::to_string(last_frame) +
                              ", the largest hole " + std::to_string(hole) + " frames up to frame " +
                              std::to_string(after_hole));

@@ -371,7 +371,7 @@ void CommonRoadReader::build_tracks(std::vector<Obstacle>& obstacles, Scene& sce
     previous = step;
   }
   if (after_hole.second == 0 && !line_of_step.empty()) after_hole = *line_of_step.rbegin();
-  check_dense_timeline(path_, "line " + std::to_string(after_hole.second), obstacles.size(), scene.num_steps,
+  check_dense_timeline(path_, "line " + std::to_string(after_hole.second), obstacles.size(), scene.num_steps, scene.dt,
                        observations,
                        "time steps 0.." + std::to_string(last_step) + ", the largest hole " + std::to_string(hole) +
                            " steps up to step " + std::to_string(after_hole.first));

@@ -24,14 +24,17 @@ inline constexpr double kDenseFloorMegabytes = 4.0;
 // One step of one track: position, velocity, heading and the valid flag.
 inline constexpr std::size_t kDenseEntryBytes = 2 * sizeof(Vec2) + sizeof(double) + sizeof(std::uint8_t);
 
-// Megabytes that `tracks` tracks over `steps` steps take.
-double dense_timeline_megabytes(std::size_t tracks, std::size_t steps);
+// Steps of a time line of `steps` steps of `dt` seconds once resampled to the benchmark's
+// grid (scene/resample.h): samples are cut from that copy, so a recording at one frame per
+// 1000 s is 10,000 times longer there.
+double grid_steps(std::size_t steps, double dt);
 
-// Throws ReadError(file, where, ...) when `tracks` tracks over `steps` steps exceed the bound
-// for `observations` observations. `where` names the row or element that stretches the time
-// line (the one after its largest hole); `span` says in the file's own terms what the time
-// line covers (e.g. "frames 1..1000001, the largest hole 999999 frames before frame 1000001").
+// Throws ReadError(file, where, ...) when `tracks` tracks over `steps` steps of `dt` seconds,
+// as recorded or on the benchmark's grid, exceed the bound for `observations` observations.
+// `where` names the row or element that stretches the time line (the one after its largest
+// hole); `span` says in the file's own terms what the time line covers (e.g. "frames
+// 1..1000001, the largest hole 999999 frames before frame 1000001").
 void check_dense_timeline(const std::string& file, const std::string& where, std::size_t tracks, std::size_t steps,
-                          std::size_t observations, const std::string& span);
+                          double dt, std::size_t observations, const std::string& span);
 
 }  // namespace prime::io

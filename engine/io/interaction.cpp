@@ -142,7 +142,7 @@ Scene build_scene(const std::vector<Row>& rows, const std::string& source_path, 
     for (auto it = frame_time.begin(), next = std::next(it); next != frame_time.end(); ++it, ++next)
       if (next->first - it->first > hole) hole = next->first - it->first, after_hole = next;
     check_dense_timeline(after_hole->second->file, "line " + std::to_string(after_hole->second->line),
-                         track_ids.size(), scene.num_steps, rows.size(),
+                         track_ids.size(), scene.num_steps, scene.dt, rows.size(),
                          "frames " + std::to_string(first) + ".." + std::to_string(frame_time.rbegin()->first) +
                              ", the largest hole " + std::to_string(hole) + " frames up to frame " +
                              std::to_string(after_hole->first));

@@ -213,6 +213,15 @@ TEST(InteractionChallenge, ASparseTimeLineIsAnErrorNotGigabytesOfTracks) {
   const ReadError quadratic = expect_case_error(spread.str(), 3, "time line");
   EXPECT_NE(quadratic.problem().find("2000 tracks over 19991 steps"), std::string::npos) << quadratic.what();
 
+  // 40 frames a recorded 1000 s apart: a dense time line as recorded, but samples are cut
+  // from it resampled to the benchmark's 0.1 s grid, 390,001 steps for each of 200 tracks.
+  std::ostringstream slow;
+  slow << header;
+  for (int f = 0; f < 40; ++f)
+    for (int t = 0; t < 200; ++t) slow << "1.0," << t << ".0," << f << "," << 1000000LL * f << ",car,0,2.0,10,0,0,4.5,1.8\n";
+  const ReadError grid = expect_case_error(slow.str(), 202, "time line");
+  EXPECT_NE(grid.problem().find("390001 on the benchmark's 0.1 s grid"), std::string::npos) << grid.what();
+
   // The same rows over a dense time line (every track at every one of 40 frames) load.
   std::ostringstream dense;
   dense << header;
