@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <malloc.h>
 #include <thread>
 
 namespace prime::cli {
@@ -57,6 +58,13 @@ void apply_access_options(const ParsedArgs& args, web::ServerOptions& options) {
 }
 
 int serve(const ParsedArgs& args) {
+  // Two malloc arenas, not glibc's 8 per core. With a model, start_torch_program turns glibc's
+  // trimming off (large tensors would otherwise pay page faults on every op), so each arena
+  // keeps the high-water mark of what it ever held: with an arena per thread (HTTP pool,
+  // workers) resident memory climbed for as long as the soak ran, each thread in turn
+  // reaching its own peak. Two arenas share their free memory among all threads, so the
+  // high-water mark is reached once, in warm-up (bench/load/run.sh). Set before any thread.
+  mallopt(M_ARENA_MAX, 2);
   web::ServerOptions options;
   options.host = args.get("host").value_or("127.0.0.1");
   options.port = static_cast<int>(args.get_count("port", 8080));
