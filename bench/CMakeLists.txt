@@ -16,7 +16,7 @@ add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE prime_figures prime_param_catalog benchmark::benchmark)
 
 add_executable(web_bench web_bench.cpp)
-target_link_libraries(web_bench PRIVATE prime_web PkgConfig::HTTPLIB PkgConfig::BROTLIENC nlohmann_json::nlohmann_json
+target_link_libraries(web_bench PRIVATE prime_web prime_evaluator prime_io prime_param_catalog PkgConfig::HTTPLIB PkgConfig::BROTLIENC nlohmann_json::nlohmann_json
                                         benchmark::benchmark)
 target_compile_definitions(web_bench PRIVATE PRIME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

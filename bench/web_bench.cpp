@@ -1,6 +1,14 @@
 // The web API on a warm in-process server over loopback: POST /api/predict (computed, and
 // answered from the result cache) and GET /api/scenes, as p50/p95 over a bounded loop.
 // Targets (issue 8): predict p50 <= 40 ms for a typical sample, scenes <= 5 ms.
+#include "evaluator/evaluator.h"  // engine headers before httplib (its <resolv.h> breaks Eigen)
+#include "generator/candidates.h"
+#include "io/dataset.h"
+#include "params/param_spec.h"
+#include "pipeline/param_catalog.h"
+#include "pipeline/sample_selection.h"
+#include "scene/samples.h"
+
 #include "web/compression.h"
 #include "web/server.h"
 
@@ -180,6 +188,41 @@ void BM_Scenes(benchmark::State& state) {
   report_percentiles(state, ms);
 }
 BENCHMARK(BM_Scenes)->Iterations(500)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Playback's evaluator cost: the features and scores of kPlaybackSteps consecutive t0 of one
+// target (what the page fetches ahead while playing), scored one forward pass per step
+// (arg 0, what a predict request does) or all in one padded pass (arg 1). CPU time per
+// step is the figure that holds on a loaded machine.
+constexpr std::size_t kPlaybackSteps = 6;
+void BM_PlaybackScoring(benchmark::State& state) {
+  static const prime::Evaluator model = prime::Evaluator::load(std::string(PRIME_SOURCE_DIR) + "/samples/model/prime.pt");
+  const auto index = prime::io::index_dataset(std::string(PRIME_SOURCE_DIR) + "/samples");
+  const prime::Scene scene = prime::pipeline::load_sample_scene(index.scenes.front());
+  const prime::ParamSet params = prime::default_params();
+  const auto selection = prime::select_samples(scene, prime::SampleSettings::from(params));
+  std::vector<prime::PredictionSample> samples;
+  const prime::PredictionSample& first = selection.samples.front();
+  for (std::size_t k = 0; k < kPlaybackSteps; ++k)
+    samples.push_back(prime::pipeline::resolve_sample(scene, prime::SampleSettings::from(params), first.target_id, first.t0 + k));
+  std::vector<prime::CandidateSet> sets;
+  std::vector<prime::SampleFeatures> features;
+  for (const auto& s : samples) {
+    sets.push_back(prime::generate_candidates(scene, s, prime::GeneratorSettings::from(params)));
+    features.push_back(prime::build_features(scene, s, sets.back(), model.settings()));
+  }
+  std::vector<const prime::SampleFeatures*> batch;
+  for (const auto& f : features) batch.push_back(&f);
+  const bool batched = state.range(0) == 1;
+  state.SetLabel(batched ? "one forward for all steps" : "one forward per step");
+  for (auto _ : state) {
+    if (batched) benchmark::DoNotOptimize(model.score_batch(batch));
+    else
+      for (const auto* f : batch) benchmark::DoNotOptimize(model.score(*f));
+  }
+  state.counters["steps"] = static_cast<double>(batch.size());
+  state.counters["candidates_per_step"] = static_cast<double>(features.front().num_candidates);
+}
+BENCHMARK(BM_PlaybackScoring)->DenseRange(0, 1)->Iterations(10)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

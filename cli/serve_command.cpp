@@ -85,6 +85,19 @@ int serve(const ParsedArgs& args) {
         "no model loaded (" + model_path + " does not exist): candidates only; train one with `prime train`";
   }
 
+  // The regressor baseline of the setting, when shipped: the compare tab runs it beside PRIME.
+  const std::string regressor_path = resolve_model_path(std::nullopt, params, ModelKind::Regressor);
+  if (options.workbench.model && std::filesystem::exists(regressor_path)) {
+    try {
+      options.workbench.regressor = std::make_shared<const Regressor>(load_regressor_for(regressor_path, params));
+    } catch (const std::exception& e) {
+      options.workbench.regressor_message = "regressor not loaded: " + std::string(e.what());
+      std::cerr << "warning: " << options.workbench.regressor_message << "\n";
+    }
+  } else {
+    options.workbench.regressor_message = "no regressor loaded (" + regressor_path + ")";
+  }
+
   options.models = web::served_models_json(options.workbench.model.get(), model_path, options.workbench.model_message, params);
   if (const auto runs = args.all("runs"); !runs.empty()) {
     // Loaded and checked before the server starts: a run that cannot be browsed is an error now.

@@ -211,16 +211,29 @@ void append_base64(std::string& out, const std::vector<std::uint8_t>& bytes) {
 
 }  // namespace
 
-json state_columns_json() {
+std::vector<std::size_t> all_state_columns() {
+  std::vector<std::size_t> out(kStateColumns.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = i;
+  return out;
+}
+
+std::optional<std::size_t> state_column_index(const std::string& name) {
+  for (std::size_t i = 0; i < kStateColumns.size(); ++i)
+    if (name == kStateColumns[i].name) return i;
+  return std::nullopt;
+}
+
+json state_columns_json(const std::vector<std::size_t>& columns) {
   json fields = json::array(), quantum = json::object();
-  for (const auto& c : kStateColumns) {
+  for (std::size_t i : columns) {
+    const auto& c = kStateColumns.at(i);
     fields.push_back(c.name);
     quantum[c.name] = c.quantum;
   }
   return {{"encoding", "float32-le byte-planes base64"}, {"fields", fields}, {"quantum", quantum}};
 }
 
-std::string state_columns_text(const std::vector<Candidate>& candidates) {
+std::string state_columns_text(const std::vector<Candidate>& candidates, const std::vector<std::size_t>& columns) {
   std::size_t total = 0;
   std::string out = "{\"steps\":[";
   for (std::size_t k = 0; k < candidates.size(); ++k) {
@@ -230,8 +243,9 @@ std::string state_columns_text(const std::vector<Candidate>& candidates) {
   }
   out += "],\"columns\":{";
   std::vector<std::uint8_t> planes(total * 4);
-  for (std::size_t column = 0; column < kStateColumns.size(); ++column) {
-    const double q = kStateColumns[column].quantum;
+  bool first = true;
+  for (std::size_t column : columns) {
+    const double q = kStateColumns.at(column).quantum;
     std::size_t i = 0;
     for (const Candidate& c : candidates)
       for (const TrajectoryState& st : c.states) {
@@ -242,7 +256,8 @@ std::string state_columns_text(const std::vector<Candidate>& candidates) {
         for (int b = 0; b < 4; ++b) planes[b * total + i] = static_cast<std::uint8_t>(bits >> (8 * b));
         ++i;
       }
-    if (column) out += ',';
+    if (!first) out += ',';
+    first = false;
     out += '"';
     out += kStateColumns[column].name;
     out += "\":\"";

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
+
 #include <string>
 #include <vector>
 
@@ -44,14 +46,19 @@ struct StateColumn {
   double quantum;  // values are multiples of it: 2^-10 (about 1 mm, 1 ms...) or 2^-17 (angles, 1/m)
 };
 extern const std::vector<StateColumn> kStateColumns;
-// {"encoding", "fields": [...], "quantum": {...}}: what a client needs to decode the columns.
-nlohmann::json state_columns_json();
+// Positions into kStateColumns: every column, or the one named (nullopt for an unknown name).
+std::vector<std::size_t> all_state_columns();
+std::optional<std::size_t> state_column_index(const std::string& name);
+// {"encoding", "fields": [...], "quantum": {...}}: what a client needs to decode the columns
+// (those of `columns`, in that order).
+nlohmann::json state_columns_json(const std::vector<std::size_t>& columns = all_state_columns());
 
 // The candidates as io::candidate_json writes them, with states (Json) written straight
 // into the text: building them as JSON values costs about ten times as much.
 std::string candidates_text(const std::vector<Candidate>& candidates, bool with_states, StateEncoding encoding);
-// The Float32 columns of `candidates` as {"steps", "columns"} text.
-std::string state_columns_text(const std::vector<Candidate>& candidates);
+// The Float32 columns of `candidates` as {"steps", "columns"} text: those of `columns`.
+std::string state_columns_text(const std::vector<Candidate>& candidates,
+                               const std::vector<std::size_t>& columns = all_state_columns());
 
 nlohmann::json changed_params_json(const ParamSet& params);
 // Full precision: the same numbers as `prime eval`'s records (the page rounds for display).

@@ -4,6 +4,7 @@
 #include "pipeline/run_settings.h"
 #include "renderer/figure_builder.h"
 #include "renderer/png_renderer.h"
+#include "web/json_views.h"
 
 #include <algorithm>
 #include <charconv>
@@ -127,11 +128,11 @@ PredictRequest parse_predict_request(const std::string& body_text, const ParamSe
     throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
   }
   if (!body.is_object()) throw ApiError(400, "the body must be a JSON object", "body");
-  static const std::vector<std::string> known = {"scene", "target", "t0", "params", "k", "states", "encoding"};
+  static const std::vector<std::string> known = {"scene", "target", "t0", "params", "k", "states", "encoding", "state_fields", "score"};
   for (const auto& [key, value] : body.items())
     if (std::find(known.begin(), known.end(), key) == known.end())
-      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, k, states, encoding)", key);
-  PredictRequest request{"", std::nullopt, std::nullopt, defaults, StateDetailRequest::All, StateEncoding::Float32, ""};
+      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, k, states, encoding, state_fields, score)", key);
+  PredictRequest request{"", std::nullopt, std::nullopt, defaults, StateDetailRequest::All, StateEncoding::Float32, {}, true, ""};
   read_sample_fields(body, request.scene, request.target, request.t0);
   read_params_object(body, request.params);
   if (body.contains("k")) {
@@ -151,17 +152,39 @@ PredictRequest parse_predict_request(const std::string& body_text, const ParamSe
                      "encoding");
     request.encoding = e == "json" ? StateEncoding::Json : StateEncoding::Float32;
   }
+  std::string fields_key;
+  if (body.contains("state_fields")) {
+    const json& f = body["state_fields"];
+    std::string names;
+    for (const auto& c : kStateColumns) names += (names.empty() ? "" : ", ") + std::string(c.name);
+    if (!f.is_array() || f.empty())
+      throw ApiError(400, "state_fields must be a non-empty array of state names (" + names + ")", "state_fields");
+    if (request.encoding != StateEncoding::Float32)
+      throw ApiError(400, "state_fields chooses float32 columns: it needs encoding \"float32\"", "state_fields");
+    for (const json& name : f) {
+      const auto index = name.is_string() ? state_column_index(name.get<std::string>()) : std::nullopt;
+      if (!index) throw ApiError(400, "state_fields: " + name.dump() + " is not a state name (" + names + ")", "state_fields");
+      if (std::find(request.state_fields.begin(), request.state_fields.end(), *index) != request.state_fields.end())
+        throw ApiError(400, "state_fields: " + name.dump() + " is named twice", "state_fields");
+      request.state_fields.push_back(*index);
+      fields_key += std::to_string(*index) + ",";
+    }
+  }
+  if (body.contains("score")) {
+    if (!body["score"].is_boolean()) throw ApiError(400, "score must be true or false", "score");
+    request.score = body["score"].get<bool>();
+  }
   request.cache_key = request.scene + "|" + request.target.value_or("") + "|" +
                       (request.t0 ? std::to_string(*request.t0) : std::string("-")) + "|" +
                       std::to_string(static_cast<int>(request.states)) + std::to_string(static_cast<int>(request.encoding)) +
-                      "|" + params_key(request.params);
+                      "|" + fields_key + "|" + (request.score ? "s" : "-") + "|" + params_key(request.params);
   return request;
 }
 
 FigureRequest parse_figure_request(const QueryParams& query, FigureFormat format, const ParamSet& defaults, bool has_model) {
-  FigureRequest request{format, "", std::nullopt, std::nullopt, defaults, {}, 1024, 1024,
+  FigureRequest request{format, "", std::nullopt, std::nullopt, defaults, {}, {}, 1024, 1024,
                         std::nullopt, std::nullopt, true, render::kDefaultPngLevel, ""};
-  static const std::vector<std::string> known = {"scene", "target", "t0", "layers", "size", "view", "mpp",
+  static const std::vector<std::string> known = {"scene", "target", "t0", "layers", "hide", "size", "view", "mpp",
                                                  "no-legend", "png-level", "param", "setting"};
   for (const auto& [key, value] : query)
     if (std::find(known.begin(), known.end(), key) == known.end() && key.rfind("p.", 0) != 0)
@@ -181,8 +204,25 @@ FigureRequest parse_figure_request(const QueryParams& query, FigureFormat format
     } catch (const std::invalid_argument& e) {
       throw ApiError(400, e.what(), "layers");
     }
-    if (!has_model && std::find(request.layers.begin(), request.layers.end(), "selected") != request.layers.end())
-      throw ApiError(409, "layer 'selected' needs the learned evaluator, and no model is loaded", "layers");
+    for (const char* layer : {"selected", "scores"})
+      if (!has_model && std::find(request.layers.begin(), request.layers.end(), layer) != request.layers.end())
+        throw ApiError(409, std::string("layer '") + layer + "' needs the learned evaluator, and no model is loaded", "layers");
+  }
+  if (const auto hide = query_value(query, "hide")) {
+    std::string names;
+    for (RejectReason r : kRejectReasons) names += std::string(names.empty() ? "" : ", ") + to_string(r);
+    for (std::size_t p = 0; p < hide->size();) {
+      std::size_t q = hide->find(',', p);
+      if (q == std::string::npos) q = hide->size();
+      const std::string name = hide->substr(p, q - p);
+      p = q + 1;
+      if (name.empty()) continue;
+      if (std::none_of(kRejectReasons.begin(), kRejectReasons.end(), [&](RejectReason r) { return to_string(r) == name; }))
+        throw ApiError(400, "hide: '" + name + "' is not a rejection reason (" + names + ")", "hide");
+      if (std::find(request.hidden_reasons.begin(), request.hidden_reasons.end(), name) == request.hidden_reasons.end())
+        request.hidden_reasons.push_back(name);
+    }
+    std::sort(request.hidden_reasons.begin(), request.hidden_reasons.end());
   }
   if (const auto size = query_value(query, "size")) {
     const auto x = size->find('x');
@@ -210,6 +250,8 @@ FigureRequest parse_figure_request(const QueryParams& query, FigureFormat format
   if (const auto level = query_value(query, "png-level")) request.png_level = static_cast<int>(parse_count(*level, "png-level", 9));
   std::string layers_key;
   for (const auto& l : request.layers) layers_key += l + ",";
+  layers_key += "hide:";
+  for (const auto& r : request.hidden_reasons) layers_key += r + ",";
   char view_key[96] = "auto";
   if (request.view) std::snprintf(view_key, sizeof view_key, "%.6g,%.6g,%.6g", (*request.view)[0], (*request.view)[1], (*request.view)[2]);
   request.cache_key = std::string(format == FigureFormat::Svg ? "svg" : "png") + "|" + request.scene + "|" +

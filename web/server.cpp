@@ -488,6 +488,14 @@ struct Server::Impl {
                 res.set_header("X-Prime-Cache", cached ? "hit" : "miss");
                 send_json(res, 200, *document);
               }));
+    http.Post("/api/forecast", route([this](const httplib::Request& req, httplib::Response& res) {
+                const Workbench::ForecastRequest request = workbench.parse_forecast(req.body);
+                const auto document = on_worker<std::shared_ptr<const std::string>>(
+                    [this, request](std::size_t, const pipeline::Cancellation& cancellation) {
+                      return workbench.forecast(request, &cancellation);
+                    });
+                send_json(res, 200, *document);
+              }));
     for (const auto& [pattern, format] : {std::pair{"/api/figure.svg", FigureFormat::Svg}, std::pair{"/api/figure.png", FigureFormat::Png}}) {
       http.Get(pattern, route([this, format = format](const httplib::Request& req, httplib::Response& res) {
                  const FigureRequest request = workbench.parse_figure(req.params, format);

@@ -1,8 +1,10 @@
 #include "web/workbench.h"
 
+#include "baselines/regressor.h"
 #include "evaluator/evaluator.h"
 #include "evaluator/settings.h"
 #include "generator/candidates.h"
+#include "estimation/state_estimate.h"
 #include "generator/coverage.h"
 #include "io/candidate_json.h"
 #include "io/dataset.h"
@@ -94,7 +96,6 @@ struct Workbench::Impl {
   LruCache<Payload> figures;
   std::mutex summary_mutex;
   std::map<std::string, json> summaries;  // one small entry per listed scene
-  std::mutex model_mutex;                 // the network is run by one request at a time
   std::vector<std::unique_ptr<render::PngRenderer>> renderers;  // slot i touched only by worker i
   std::optional<pipeline::MethodSet> prime;  // PRIME as the pipeline runs it, when a model is loaded
   std::unique_ptr<FailureJobs> failure_jobs;
@@ -145,7 +146,8 @@ struct Workbench::Impl {
   std::optional<Prediction> run_model(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
                                       const PredictSettings& settings, double& ms) {
     if (!options.model || set.feasible.empty()) return std::nullopt;
-    std::lock_guard lock(model_mutex);
+    // No lock: a const Evaluator scores on any number of threads at once (evaluator.h), so
+    // the workers score side by side, each its own sample, with the numbers of a serial run.
     const auto start = Clock::now();
     Prediction p = options.model->predict(scene, sample, set, settings);
     ms = ms_since(start);
@@ -175,7 +177,7 @@ Workbench::Workbench(WorkbenchOptions options) : impl_(std::make_unique<Impl>(st
   for (std::size_t i = 0; i < impl_->index.scenes.size(); ++i) impl_->by_id[impl_->index.scenes[i].id] = i;
   if (impl_->options.model)
     impl_->prime.emplace(std::vector<std::string>{"prime"},
-                         pipeline::MethodModels{impl_->options.model.get(), &impl_->model_mutex});
+                         pipeline::MethodModels{impl_->options.model.get(), nullptr});
   impl_->failure_jobs = std::make_unique<FailureJobs>(impl_->index, impl_->prime ? &impl_->prime->at("prime") : nullptr,
                                                       impl_->options.max_jobs, impl_->options.limits);
   json list = json::array(), groups = json::array();
@@ -211,13 +213,145 @@ json Workbench::health() const {
           {"model", impl_->model_json()}, {"index_errors", impl_->index.errors.size()}, {"methods", methods()["methods"]}};
 }
 
+namespace {
+// The loaded models the registry's methods may need (no imported predictions, no nn library).
+pipeline::MethodModels served_models(const WorkbenchOptions& options) {
+  pipeline::MethodModels models;
+  models.prime = options.model.get();
+  models.regressor = options.regressor.get();
+  return models;
+}
+// Why this server cannot run a registry method, or "" when it can (POST /api/forecast).
+std::string not_served_reason(const pipeline::ForecasterEntry& m, const WorkbenchOptions& options) {
+  if (m.name == "imported") return "imported predictions come from a file: browse them with prime serve --runs";
+  try {
+    m.make(served_models(options));
+  } catch (const std::exception& e) {
+    std::string why = e.what();
+    if (m.name == "regressor" && !options.regressor_message.empty()) why += " (" + options.regressor_message + ")";
+    return why;
+  }
+  return "";
+}
+}  // namespace
+
 json Workbench::methods() const {
-  // The pipeline's Forecaster registry, as `prime eval --baselines` knows it; the server runs PRIME.
+  // The pipeline's Forecaster registry, as `prime eval --baselines` knows it, and which of its
+  // methods POST /api/forecast runs here (the others with the reason).
+  json methods = json::array(), served = json::array();
+  for (const auto& m : pipeline::forecasters()) {
+    const std::string why = not_served_reason(m, impl_->options);
+    json item{{"name", m.name}, {"doc", m.doc}, {"baseline", m.baseline}, {"needs", m.needs}, {"served", why.empty()}};
+    if (!why.empty()) item["why_not"] = why;
+    else served.push_back(m.name);
+    methods.push_back(std::move(item));
+  }
+  return {{"methods", methods}, {"served", served}};
+}
+
+Workbench::ForecastRequest Workbench::parse_forecast(const std::string& body_text) const {
+  json body;
+  try {
+    body = json::parse(body_text);
+  } catch (const json::parse_error& e) {
+    throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
+  }
+  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object {scene, target?, t0?, params?, methods?}", "body");
+  for (const auto& [key, value] : body.items())
+    if (key != "scene" && key != "target" && key != "t0" && key != "params" && key != "methods")
+      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, methods)", key);
+  std::vector<std::string> methods;
+  if (body.contains("methods")) {
+    const json& m = body["methods"];
+    if (!m.is_array() || m.empty()) throw ApiError(400, "methods must be a non-empty array of method names", "methods");
+    for (const json& name : m) {
+      if (!name.is_string()) throw ApiError(400, "methods: " + name.dump() + " is not a method name", "methods");
+      try {
+        pipeline::find_forecaster(name.get<std::string>());
+      } catch (const pipeline::InputError& e) {
+        throw ApiError(400, std::string("methods: ") + e.what(), "methods");
+      }
+      if (std::find(methods.begin(), methods.end(), name.get<std::string>()) == methods.end())
+        methods.push_back(name.get<std::string>());
+    }
+    body.erase("methods");
+  } else {
+    for (const auto& m : pipeline::forecasters())
+      if (not_served_reason(m, impl_->options).empty()) methods.push_back(m.name);
+  }
+  body["states"] = "none";
+  ForecastRequest request{parse_predict(body.dump()), std::move(methods), ""};
+  request.cache_key = "forecast|" + request.sample.cache_key + "|";
+  for (const auto& m : request.methods) request.cache_key += m + ",";
+  return request;
+}
+
+std::shared_ptr<const std::string> Workbench::forecast(const ForecastRequest& request,
+                                                      const pipeline::Cancellation* cancellation) {
+  if (auto hit = impl_->predictions.find(request.cache_key)) return hit;
+  pipeline::check_cancelled(cancellation, "loading the scene");
+  const auto scene = impl_->grid_scene(request.sample.scene);
+  const PredictionSample sample =
+      sample_of_request(*scene, SampleSettings::from(request.sample.params), request.sample.target, request.sample.t0);
+  const pipeline::RunSettings settings = pipeline::RunSettings::from(request.sample.params);
+  pipeline::check_cancelled(cancellation, "generating candidates");
+  // The input every method sees, made as `prime eval` makes it (pipeline::evaluate_sample).
+  const CandidateSet set = generate_candidates(*scene, sample, settings.generator);
+  const Track& target = *scene->find_track(sample.target_id);
+  const TargetState state = set.failure.empty() || !set.feasible.empty()
+                                ? set.state
+                                : estimate_state(target, sample.first_step(), sample.t0, scene->dt, settings.generator.kalman);
+  const pipeline::ForecastInput input{*scene, sample, set, state, settings};
+  const auto truth = ground_truth(*scene, sample);
   json methods = json::array();
-  for (const auto& m : pipeline::forecasters())
-    methods.push_back({{"name", m.name}, {"doc", m.doc}, {"baseline", m.baseline}, {"needs", m.needs},
-                       {"served", m.name == "prime" && impl_->options.model != nullptr}});
-  return {{"methods", methods}, {"served", impl_->options.model ? json::array({"prime"}) : json::array()}};
+  for (const std::string& name : request.methods) {
+    pipeline::check_cancelled(cancellation, "running the methods");
+    const pipeline::ForecasterEntry& entry = pipeline::find_forecaster(name);
+    json item{{"name", name}};
+    if (const std::string why = not_served_reason(entry, impl_->options); !why.empty()) {
+      item["error"] = why;
+      methods.push_back(std::move(item));
+      continue;
+    }
+    const auto start = Clock::now();
+    try {
+      const pipeline::MethodForecast f = entry.make(served_models(impl_->options))->predict(input);
+      item["ms"] = r3(ms_since(start));
+      item["fell_back_to_cv"] = f.fell_back_to_cv;
+      json trajectories = json::array();
+      for (std::size_t k = 0; k < f.forecast.trajectories.size(); ++k) {
+        json x = json::array(), y = json::array();
+        for (const Vec2& p : f.forecast.trajectories[k]) {
+          x.push_back(r3(p.x()));
+          y.push_back(r3(p.y()));
+        }
+        trajectories.push_back({{"rank", k + 1}, {"probability", f.forecast.probabilities.at(k)}, {"x", x}, {"y", y}});
+      }
+      item["trajectories"] = std::move(trajectories);
+      if (!truth) {
+        item["metrics"] = {{"error", "no ground truth"}};
+      } else {
+        try {
+          const pipeline::ForecastScore score = pipeline::score_forecast(f.forecast, *truth, settings.metrics);
+          item["metrics"] = {{"k1", metrics_json(score.k1)}, {"k6", metrics_json(score.k6)}, {"infeasible", score.infeasible}};
+        } catch (const MetricsError& e) {
+          item["metrics"] = {{"error", e.what()}};
+        }
+      }
+    } catch (const pipeline::Cancelled&) {
+      throw;
+    } catch (const std::exception& e) {
+      item["error"] = e.what();  // e.g. a horizon the method's model was not trained for
+    }
+    methods.push_back(std::move(item));
+  }
+  const json out{{"scene", scene->id},
+                 {"sample", {{"target", sample.target_id}, {"t0", sample.t0}, {"future_steps", sample.future_steps}, {"dt", scene->dt}}},
+                 {"miss_threshold_m", settings.metrics.miss_threshold_m},
+                 {"methods", methods}};
+  auto document = std::make_shared<const std::string>(out.dump());
+  impl_->predictions.insert(request.cache_key, document);
+  return document;
 }
 
 const std::string& Workbench::params_json() const { return impl_->params_document; }
@@ -320,7 +454,8 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   // The checks in the order they run, with the colour the renderer draws each in, so the
   // page and the server's figures agree.
   out["reasons"] = reasons_json();
-  if (request.encoding == StateEncoding::Float32) out["state_columns"] = state_columns_json();
+  const std::vector<std::size_t> columns = request.state_fields.empty() ? all_state_columns() : request.state_fields;
+  if (request.encoding == StateEncoding::Float32) out["state_columns"] = state_columns_json(columns);
   const auto truth = ground_truth(*scene, sample);
   if (truth) {
     json x = json::array(), y = json::array();
@@ -335,7 +470,9 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   double evaluator_ms = 0.0;
   const PredictSettings predict_settings = PredictSettings::from(request.params);
   pipeline::check_cancelled(cancellation, "running the evaluator");
-  const auto prediction = impl_->run_model(*scene, sample, set, predict_settings, evaluator_ms);
+  const auto prediction =
+      request.score ? impl_->run_model(*scene, sample, set, predict_settings, evaluator_ms) : std::nullopt;
+  out["scored"] = request.score;
   pipeline::check_cancelled(cancellation, "writing the answer");
   out["prediction"] = nullptr;
   out["metrics"] = nullptr;
@@ -381,9 +518,9 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
   text += candidates_text(set.rejected, rejected_states, request.encoding);
   if (request.encoding == StateEncoding::Float32) {
     text += ",\"feasible_states\":";
-    text += feasible_states ? state_columns_text(set.feasible) : "null";
+    text += feasible_states ? state_columns_text(set.feasible, columns) : "null";
     text += ",\"rejected_states\":";
-    text += rejected_states ? state_columns_text(set.rejected) : "null";
+    text += rejected_states ? state_columns_text(set.rejected, columns) : "null";
   }
   // Measured up to here, so the figure covers the whole answer; spliced in as the last key.
   char timing[64];
@@ -422,27 +559,36 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
   const auto wants = [&](const char* layer) {
     return std::find(request.layers.begin(), request.layers.end(), layer) != request.layers.end();
   };
-  const bool wants_selected = wants("selected");
+  const bool wants_selected = wants("selected"), wants_scores = wants("scores");
   std::optional<CandidateSet> set;
-  if (wants("paths") || wants("candidates") || wants("rejected") || wants_selected)
+  if (wants("paths") || wants("candidates") || wants("rejected") || wants_selected || wants_scores)
     set = generate_candidates(*scene, sample, GeneratorSettings::from(request.params));
   std::vector<figures::SelectedTrajectory> selected;
-  if (wants_selected && set) {
+  std::vector<double> scores;
+  if ((wants_selected || wants_scores) && set) {
     pipeline::check_cancelled(cancellation, "running the evaluator");
     double ms = 0.0;
     if (const auto prediction = impl_->run_model(*scene, sample, *set, PredictSettings::from(request.params), ms)) {
-      for (const auto& t : prediction->trajectories) {
-        figures::SelectedTrajectory s;
-        for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
-        s.probability = t.probability;
-        selected.push_back(std::move(s));
-      }
+      if (wants_selected)
+        for (const auto& t : prediction->trajectories) {
+          figures::SelectedTrajectory s;
+          for (const auto& st : t.candidate.states) s.positions.push_back(st.position);
+          s.probability = t.probability;
+          selected.push_back(std::move(s));
+        }
+      if (wants_scores) scores.assign(prediction->scores.begin(), prediction->scores.end());
     }
   }
+  // The page's hidden reasons: those rejected candidates are not drawn (after scoring, which
+  // sees feasible candidates only).
+  if (set && !request.hidden_reasons.empty())
+    std::erase_if(set->rejected, [&](const Candidate& c) {
+      return std::binary_search(request.hidden_reasons.begin(), request.hidden_reasons.end(), to_string(c.reason));
+    });
   pipeline::check_cancelled(cancellation, "building the figure");
   render::Figure figure;
   try {
-    figure = figures::build_figure(*scene, sample, set ? &*set : nullptr, selected, options);
+    figure = figures::build_figure(*scene, sample, set ? &*set : nullptr, selected, options, scores);
   } catch (const std::invalid_argument& e) {
     throw ApiError(400, e.what(), "layers");
   }

@@ -25,6 +25,7 @@
 
 namespace prime {
 class Evaluator;
+class Regressor;
 }
 
 namespace prime::web {
@@ -34,6 +35,8 @@ struct WorkbenchOptions {
   std::shared_ptr<const Evaluator> model;  // null: candidates only, no scores
   std::string model_path;                  // shown in answers
   std::string model_message;               // why there is no model, when there is none
+  std::shared_ptr<const Regressor> regressor;  // the learned regressor baseline; null: compare runs without it
+  std::string regressor_message;               // why there is none, when there is none
   std::size_t scene_cache = 16;            // loaded scenes kept
   std::size_t result_cache = 128;          // predict answers and figures kept
   std::size_t render_workers = 2;          // one PNG context per worker index
@@ -59,6 +62,12 @@ struct PredictRequest {
   ParamSet params;
   StateDetailRequest states = StateDetailRequest::All;
   StateEncoding encoding = StateEncoding::Float32;
+  // Float32 only: the state columns sent, as positions into kStateColumns (web/json_views.h);
+  // empty: every column. Playback frames ask for "x" and "y", all the map draws.
+  std::vector<std::size_t> state_fields;
+  // false: the generator's answer without the evaluator ("scored": false, no prediction): a
+  // frame of playback, which runs at the data's rate while the evaluator's picks follow.
+  bool score = true;
   std::string cache_key;
 };
 
@@ -71,6 +80,8 @@ struct FigureRequest {
   std::optional<std::size_t> t0;
   ParamSet params;
   std::vector<std::string> layers;
+  // Rejection reasons left out of the "rejected" layer (the page's hidden reasons), by name.
+  std::vector<std::string> hidden_reasons;
   int width_px = 1024, height_px = 1024;
   std::optional<std::vector<double>> view;  // centre x, centre y, width in metres
   std::optional<double> metres_per_pixel;
@@ -115,6 +126,20 @@ class Workbench {
   // pipeline::Cancelled and caches nothing.
   std::shared_ptr<const std::string> predict(const PredictRequest& request,
                                              const pipeline::Cancellation* cancellation = nullptr);
+
+  // body: {scene, target?, t0?, params?, methods?: [name...]} (default: every method of the
+  // registry this server can run). Each method of the pipeline's Forecaster registry on the
+  // sample, as `prime eval --baselines` runs it: K trajectories on the benchmark grid with
+  // their probabilities and metrics against the truth; a method this server cannot run (no
+  // model for it) is answered with its reason. Bad bodies and unknown names throw ApiError.
+  struct ForecastRequest {
+    PredictRequest sample;
+    std::vector<std::string> methods;
+    std::string cache_key;
+  };
+  ForecastRequest parse_forecast(const std::string& body) const;
+  std::shared_ptr<const std::string> forecast(const ForecastRequest& request,
+                                              const pipeline::Cancellation* cancellation = nullptr);
 
   FigureRequest parse_figure(const QueryParams& query, FigureFormat format) const;
   std::shared_ptr<const Payload> cached_figure(const FigureRequest& request);

@@ -209,7 +209,11 @@ TEST(WebMethods, TheMethodsRouteListsThePipelinesForecasters) {
   for (const auto& m : body["methods"]) {
     names.push_back(m["name"]);
     EXPECT_FALSE(m["doc"].get<std::string>().empty());
-    EXPECT_FALSE(m["served"].get<bool>()) << "no model is loaded in this test";
+    // No model is loaded in this test: only the methods that need none run here, and the
+    // others say why not.
+    const bool needs_a_model = m["name"] == "prime" || m["name"] == "regressor" || m["name"] == "nn" || m["name"] == "imported";
+    EXPECT_EQ(m["served"].get<bool>(), !needs_a_model) << m;
+    if (needs_a_model) EXPECT_FALSE(m["why_not"].get<std::string>().empty()) << m;
   }
   for (const char* expected : {"prime", "cv"})
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
