@@ -2,7 +2,7 @@
 // /api/params, candidate inspector, metrics and the failure browser. The whole view state
 // (scene, sample, layers, tunables, pan/zoom, open tab, compare pin, selected candidate)
 // lives in the URL hash, so a link reproduces what is on screen.
-import { ApiError, getJson, predict } from './api.js';
+import { ApiError, getJson, postJson, predict } from './api.js';
 import { linePlot } from './plots.js';
 import { ParamsPanel } from './params_panel.js';
 import { LAYERS, SceneView } from './scene_view.js';
@@ -13,7 +13,12 @@ const DEFAULT_LAYERS = LAYERS.filter((l) => !l.optional).map((l) => l.name);
 // The tabs index.html declares (a tab added there is known to the URL with no edit here).
 const TABS = [...document.querySelectorAll('.tabs button[data-tab]')].map((b) => b.dataset.tab);
 const PLAY_STEPS_PER_S = 10;  // the benchmark grid's rate
-const PREFETCH = 6;           // steps fetched ahead while playing
+const PREFETCH = 6;           // frames fetched ahead while playing
+// The state columns the map draws (web/workbench.h PredictRequest::state_fields): a reply
+// carries only these unless a candidate is selected, whose inspector plots the others
+// (a third of the bytes to make, move and decode). A playback frame also leaves out the
+// evaluator (PredictRequest::score).
+const VIEW_FIELDS = ['x', 'y'];
 
 const state = {
   scene: null, target: null, t0: null,
@@ -132,8 +137,12 @@ function updateDownloads() {
   if (state.scene) q.set('scene', state.scene);
   if (state.target) q.set('target', state.target);
   if (state.t0 !== null) q.set('t0', state.t0);
-  const serverLayers = LAYERS.map((l) => l.name).filter((l) => l !== 'scores' && (l !== 'selected' || (prediction && prediction.prediction)));
+  // Every layer shown, the evaluator's two (selected K, scores) where this reply has them, and
+  // the rejection reasons hidden on screen left out of the figure too.
+  const scored = prediction && prediction.prediction;
+  const serverLayers = LAYERS.map((l) => l.name).filter((l) => (l !== 'selected' && l !== 'scores') || scored);
   q.set('layers', serverLayers.filter((l) => state.layers.has(l)).join(',') || 'map');
+  if (state.hiddenReasons.size && state.layers.has('rejected')) q.set('hide', [...state.hiddenReasons].sort().join(','));
   for (const [k, v] of Object.entries(state.params)) q.append('param', `${k}=${v}`);
   // Exactly what is on screen: the view's centre and width, at the canvas's size, no legend.
   if (state.view) {
@@ -194,6 +203,7 @@ function buildLegend() {
     legend.appendChild(div);
   };
   for (const l of LAYERS) if (l.name !== 'rejected' && state.layers.has(l.name)) row(l.colour, l.label);
+  if (methodsShown) for (const m of methodsShown.methods) if (m.trajectories) row(METHOD_COLOURS[m.name] || '#444', `method: ${m.name}`);
   if (prediction && state.layers.has('rejected')) {
     for (const r of prediction.reasons) {
       const n = prediction.rejected_by_reason[r.name] || 0;
@@ -382,6 +392,14 @@ function setT0(t0) {
 $('t0').addEventListener('input', () => { stopPlaying(); setT0(Number($('t0').value)); });
 
 // ---------- playback: 10 steps/s with the next steps fetched ahead ----------
+// The evaluator costs about 36 ms of CPU a step, and one padded forward pass over six steps
+// costs as much as six (bench/web_bench.cpp BM_PlaybackScoring): on a loaded 2-core machine
+// it cannot keep up with the data's 10 Hz. So playback shows frames at 10 steps/s from the
+// generator alone (a millisecond of server work), fetched PREFETCH ahead, and a step's
+// scored reply (the K picks, metrics) wherever it has arrived before that step is shown: one
+// scored request at a time (the other worker stays free for frames), aimed at the step it
+// can reach in time. The server caches the scored replies, so a second pass is scored
+// throughout; on stopping, the shown step is fetched scored and in full.
 const ahead = new Map();  // request key -> Promise of the reply
 function requestBody(t0, params = state.params) {
   const body = { scene: state.scene, params };
@@ -389,47 +407,74 @@ function requestBody(t0, params = state.params) {
   if (t0 !== null && t0 !== undefined) body.t0 = t0;
   return body;
 }
+// What the main view asks for: every column while the inspector shows a candidate.
+const viewBody = (t0) => (state.selection ? requestBody(t0) : { ...requestBody(t0), state_fields: VIEW_FIELDS });
+const frameBody = (t0) => ({ ...requestBody(t0), score: false, state_fields: VIEW_FIELDS });
 function fetchAhead(body) {
   const key = JSON.stringify(body);
   if (!ahead.has(key)) {
     const p = predict(body);
     p.catch(() => ahead.delete(key));
     ahead.set(key, p);
-    if (ahead.size > 12) ahead.delete(ahead.keys().next().value);  // replies of 8,000 candidates are tens of MB decoded
+    if (ahead.size > 24) ahead.delete(ahead.keys().next().value);  // replies of 8,000 candidates are tens of MB decoded
   }
   return ahead.get(key);
 }
 function stopPlaying() {
   if (!playing) return;
+  const token = playing;
   playing = null;
   $('play').textContent = '▶';
   document.body.dataset.playing = 'false';
+  // A frame on screen: show the step scored, with every state column (the inspector's plots).
+  if (token.frameShown) runPredict();
+}
+// The scoring side of playback: one scored request at a time, for the first step not yet
+// shown that it can reach, judged by how long the last scored reply took.
+async function scoreAhead(token, range) {
+  let latency = 300;
+  while (playing === token) {
+    const lead = Math.max(1, Math.ceil(latency / (1000 / PLAY_STEPS_PER_S)));
+    const t0 = Math.min(range.max, state.t0 + lead);
+    if (token.scored.has(t0)) { await new Promise((r) => setTimeout(r, 20)); continue; }
+    const start = performance.now();
+    try {
+      const reply = await fetchAhead(viewBody(t0));
+      token.scored.set(t0, reply);
+    } catch { return; }
+    latency = performance.now() - start;
+    if (t0 >= range.max) return;
+  }
 }
 $('play').addEventListener('click', async () => {
   if (playing) return stopPlaying();
   const range = t0Range();
   if (!range) return;
-  const token = { steps: 0, started: performance.now() };
+  const token = { steps: 0, scoredSteps: 0, started: performance.now(), scored: new Map(), frameShown: false };
   playing = token;
   window.workbench.playback = token;
   $('play').textContent = '❚❚';
   document.body.dataset.playing = 'true';
   if (state.t0 >= range.max) state.t0 = range.min;
+  if (prediction && prediction.prediction) scoreAhead(token, range);
   let due = performance.now();
   while (playing === token) {
     const t0 = state.t0 + 1;
     if (t0 > range.max) { stopPlaying(); break; }
-    for (let k = 0; k < PREFETCH && t0 + k <= range.max; ++k) fetchAhead(requestBody(t0 + k));
+    for (let k = 0; k < PREFETCH && t0 + k <= range.max; ++k) fetchAhead(frameBody(t0 + k));
     let result;
-    try { result = await fetchAhead(requestBody(t0)); } catch (e) { showError(e); stopPlaying(); break; }
+    try { result = await fetchAhead(frameBody(t0)); } catch (e) { showError(e); stopPlaying(); break; }
     if (playing !== token) break;
     due += 1000 / PLAY_STEPS_PER_S;
     const wait = due - performance.now();
     if (wait > 0) await new Promise((r) => setTimeout(r, wait)); else due = performance.now();
     if (playing !== token) break;
+    const scored = token.scored.get(t0);
     ++predictSerial;  // a slider request still in flight must not overwrite the playback
-    showPrediction(result, {});
+    showPrediction(scored || result, {});
+    token.frameShown = !scored;
     token.steps += 1;
+    if (scored) token.scoredSteps += 1;
   }
 });
 
@@ -464,7 +509,7 @@ async function runPredict({ fit = false } = {}) {
   $('busy').hidden = false;
   document.body.dataset.busy = 'true';
   try {
-    const result = await fetchAhead(requestBody(state.t0));
+    const result = await fetchAhead(viewBody(state.t0));
     if (serial === predictSerial && !again) showPrediction(result, { fit });
   } catch (e) {
     if (serial === predictSerial && !again) showError(e);
@@ -497,6 +542,11 @@ function showPrediction(result, { fit = false }) {
   followSelection(result);
   if (pinned) updateCompare(result).catch(showError);
   else view.setDelta(null);
+  // Methods on the map follow the sample (not every playback frame: on stopping).
+  if (methodsShown) {
+    if (`${result.scene}|${result.target}|${result.t0}` !== $('method-results').dataset.sample) view.setMethods(null);
+    if (!playing) runMethods();
+  }
   buildLegend();
   writeHash();
   const drawn = Number(document.body.dataset.drawn || 0) + 1;
@@ -533,6 +583,8 @@ function selectCandidate(selection) {
   view.select(c ? selection : null);
   showInspector(c ? selection : null);
   writeHash();
+  // The reply on screen has positions only: fetch the sample with every column for the plots.
+  if (c && c.states && !c.states.t) { stopPlaying(); runPredict(); }
 }
 
 // Compare mode: A is a pinned parameter set, B the current one, on the same sample.
@@ -551,7 +603,7 @@ async function updateCompare(b) {
   try {
     if (pinned.sample !== sample) {
       // The sample moved: run A's parameters on the new sample too.
-      const result = await fetchAhead({ scene: b.scene, target: b.target, t0: b.t0, params: pinned.params });
+      const result = await fetchAhead({ scene: b.scene, target: b.target, t0: b.t0, params: pinned.params, state_fields: VIEW_FIELDS });
       if (serial !== compareSerial) return;
       pinned.result = result;
       pinned.sample = sample;
@@ -630,10 +682,67 @@ async function loadMethods() {
   for (const m of methods) {
     const li = document.createElement('li');
     li.dataset.method = m.name;
-    li.textContent = `${m.name}${m.served ? ' (served here)' : ''}: ${m.doc}`;
+    li.dataset.served = String(m.served);
+    li.textContent = `${m.name}${m.served ? ' (runs here)' : ` (not here: ${m.why_not})`}: ${m.doc}`;
     ul.appendChild(li);
   }
 }
+
+// Every method the server runs, on the sample in view (POST /api/forecast), drawn on the map
+// with a table of its metrics; rerun for each new sample or parameter set while shown.
+const METHOD_COLOURS = { prime: '#d62728', cv: '#8c564b', ranker: '#9467bd', regressor: '#e377c2', nn: '#17becf' };
+let methodsShown = null;  // the last reply, while the methods are on the map
+let methodSerial = 0;
+async function runMethods() {
+  if (!state.scene || !prediction) return;
+  const serial = ++methodSerial;
+  $('methods-busy').hidden = false;
+  document.body.dataset.methodsBusy = 'true';
+  try {
+    const reply = await postJson('/api/forecast', { scene: state.scene, target: prediction.target, t0: prediction.t0, params: state.params });
+    if (serial !== methodSerial) return;
+    showMethods(reply);
+  } catch (e) {
+    if (serial === methodSerial) showError(e);
+  } finally {
+    if (serial === methodSerial) { $('methods-busy').hidden = true; document.body.dataset.methodsBusy = 'false'; }
+  }
+}
+function showMethods(reply) {
+  methodsShown = reply;
+  const drawn = reply.methods.filter((m) => m.trajectories).map((m) => ({ ...m, colour: METHOD_COLOURS[m.name] || '#444' }));
+  view.setMethods(drawn);
+  const table = document.createElement('table');
+  table.innerHTML = '<tr><th>method</th><th>minADE6</th><th>minFDE6</th><th>MR6</th><th>minFDE1</th><th></th></tr>';
+  const fmt = (v) => (typeof v === 'number' ? String(+v.toFixed(3)) : '–');
+  for (const m of reply.methods) {
+    const tr = table.insertRow();
+    tr.dataset.method = m.name;
+    tr.dataset.trajectories = String(m.trajectories ? m.trajectories.length : 0);
+    const name = tr.insertCell();
+    const swatch = document.createElement('i');
+    swatch.className = 'swatch';
+    swatch.style.background = METHOD_COLOURS[m.name] || '#444';
+    name.append(swatch, ` ${m.name}`);
+    const k6 = m.metrics && m.metrics.k6, k1 = m.metrics && m.metrics.k1;
+    for (const v of [k6 && k6.minADE, k6 && k6.minFDE, k6 && k6.MR, k1 && k1.minFDE]) tr.insertCell().textContent = fmt(v);
+    tr.insertCell().textContent = m.error ? m.error : m.fell_back_to_cv ? 'no feasible candidate: constant velocity' : (m.metrics && m.metrics.error) || '';
+  }
+  $('method-results').replaceChildren(table);
+  $('method-results').dataset.sample = `${reply.scene}|${reply.sample.target}|${reply.sample.t0}`;
+  $('clear-methods').hidden = false;
+  buildLegend();
+}
+$('run-methods').addEventListener('click', () => runMethods());
+$('clear-methods').addEventListener('click', () => {
+  methodsShown = null;
+  ++methodSerial;
+  view.setMethods(null);
+  $('method-results').replaceChildren();
+  delete $('method-results').dataset.sample;
+  $('clear-methods').hidden = true;
+  buildLegend();
+});
 
 function showCounts(p) {
   $('count-feasible').textContent = p.counts.feasible;
@@ -709,7 +818,8 @@ function showMetrics(p) {
   } else {
     const note = document.createElement('p');
     note.className = 'muted';
-    note.textContent = p.metrics && p.metrics.error ? p.metrics.error : p.model.message || 'no metrics for this sample';
+    note.textContent = p.scored === false && p.model.loaded ? 'playback frame: the evaluator\'s picks show where they arrive in time'
+      : p.metrics && p.metrics.error ? p.metrics.error : p.model.message || 'no metrics for this sample';
     box.appendChild(note);
   }
   h('Oracle (best feasible candidate)');
@@ -806,11 +916,11 @@ function showInspector(selection) {
     rows.push(['score', score !== undefined ? score.toExponential(3) : '–']);
     rows.push(['selected rank', rank >= 0 ? `${rank + 1} of ${prediction.prediction.k}` : 'not selected']);
   } else if (selection.kind === 'feasible') {
-    rows.push(['score', 'no model loaded']);
+    rows.push(['score', prediction.scored === false && prediction.model.loaded ? 'not scored (playback frame)' : 'no model loaded']);
   }
   box.appendChild(kvTable(rows));
   box.dataset.identity = identityText(c);
-  if (!c.states) return;
+  if (!c.states || !c.states.t) return;  // a playback frame carries positions only
   const L = prediction.limits;
   const reject = c.feasible ? -1 : c.reject_step;
   const arr = (a) => Array.from(a);

@@ -147,6 +147,22 @@ export class SceneView {
     this.requestDraw();
   }
 
+  // Other methods' forecasts on this sample (POST /api/forecast): [{name, colour,
+  // trajectories: [{x, y, probability}]}], each trajectory a line as wide as its probability
+  // makes it, with its end marker; null: none.
+  setMethods(methods) {
+    this.methods = (methods || []).map((m) => ({
+      name: m.name, colour: m.colour,
+      lines: (m.trajectories || []).map((t) => {
+        const path = new Path2D();
+        polylinePath(path, t.x, t.y);
+        const n = t.x.length - 1;
+        return { path, width: 1.2 + 3 * (t.probability || 0), end: n >= 0 ? [t.x[n], t.y[n]] : null };
+      }),
+    }));
+    this.requestDraw();
+  }
+
   setLayers(visible, hiddenReasons) {
     this.visible = new Set(visible);
     this.hiddenReasons = new Set(hiddenReasons);
@@ -414,6 +430,12 @@ export class SceneView {
       polylinePath(path, c.states.x, c.states.y);
       stroke(path, colour, width);
       if (!c.feasible && c.reject_step >= 0) marker(c.states.x[c.reject_step], c.states.y[c.reject_step], '#ff8f00', 9, 'round');
+    }
+    for (const m of this.methods || []) {
+      for (const line of m.lines) {
+        stroke(line.path, m.colour, line.width, 0.9, [5, 3]);
+        if (line.end) marker(line.end[0], line.end[1], m.colour, 6, 'square');
+      }
     }
     // The truth last: above candidates, selected modes and the highlight.
     if (p && L.gt && on('gt')) {

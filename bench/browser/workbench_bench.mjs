@@ -160,12 +160,15 @@ async function measure(label, serverArgs, sceneChoice) {
     result.pan_fps_default = round((await panFps(page)).fps);
     result.full_draw_ms_default = round(await fullDrawMs(page));
 
-    // Playback: steps shown per second over 3 s (the next steps are fetched ahead).
+    // Playback: steps shown per second over 3 s (the next frames are fetched ahead), and the
+    // share of them that showed the evaluator's scored reply.
     await page.click('#play');
     await page.waitForTimeout(3000);
-    const playback = await page.evaluate(() => { const p = window.workbench.playback; return { steps: p.steps, s: (performance.now() - p.started) / 1000 }; });
+    const playback = await page.evaluate(() => { const p = window.workbench.playback; return { steps: p.steps, scored: p.scoredSteps || 0, s: (performance.now() - p.started) / 1000 }; });
     await page.evaluate(() => { if (document.body.dataset.playing === 'true') document.querySelector('#play').click(); });
     result.playback_steps_per_s = round(playback.steps / playback.s);
+    result.playback_scored_share = playback.steps ? round(playback.scored / playback.steps, 2) : null;
+    await page.waitForFunction(() => document.body.dataset.busy !== 'true', null, { timeout: 60000 });
 
     // About 8,000 candidates: a sample with two or more paths (the first of up to 20 tried),
     // enough end speeds for its paths at 41 end offsets.
@@ -213,5 +216,5 @@ for (const r of results) {
   console.error(`${r.label} (${r.scene}): first scene ${r.first_scene_ms} ms (click ${r.click_to_scene_ms ?? '-'} ms); ` +
     `slider->redraw p50 ${r.slider_redraw_ms.p50} ms p95 ${r.slider_redraw_ms.p95} ms (server p50 ${r.slider_redraw_ms.server_p50} ms, evaluator ${r.slider_redraw_ms.evaluator_p50} ms); default reply ${r.default_reply.wire_bytes} B on the wire ` +
     `(${r.default_reply.decoded_bytes} B decoded, ${r.default_reply.candidates} candidates); pan ${r.pan_fps_default} fps (full draw ${r.full_draw_ms_default} ms); ` +
-    `${r.heavy.candidates} candidates: ${r.heavy.wire_bytes} B, pan ${r.heavy.pan_fps} fps (full draw ${r.heavy.full_draw_ms} ms); playback ${r.playback_steps_per_s} steps/s`);
+    `${r.heavy.candidates} candidates: ${r.heavy.wire_bytes} B, pan ${r.heavy.pan_fps} fps (full draw ${r.heavy.full_draw_ms} ms); playback ${r.playback_steps_per_s} steps/s (${r.playback_scored_share} of them scored)`);
 }

@@ -94,6 +94,8 @@ try {
   await page.waitForFunction(() => new URLSearchParams(location.hash.slice(1)).has('sel'), null, { timeout: 10000 });
   const selected = hashOf(page).get('sel');
   if ((await page.getAttribute('#inspector', 'data-identity')) !== selected) fail(`the inspector does not show the selection ${selected}`);
+  // The view's replies carry positions only; a selection brings the other columns for its plots.
+  await page.waitForFunction(() => document.querySelectorAll('#inspector svg.plot').length === 3, null, { timeout: 30000 });
 
   // Compare mode: pin the defaults as A; the methods come from the pipeline's registry.
   await page.click('button[data-tab="compare"]');
@@ -101,6 +103,18 @@ try {
   await page.waitForSelector('#compare table', { timeout: 30000 });
   const methods = await page.$$eval('#methods li', (items) => items.map((li) => li.dataset.method));
   if (!methods.includes('cv') || !methods.includes('prime')) fail(`the compare tab lists methods ${methods}`);
+  // ...and runs them on the sample in view, each drawn on the map with its metrics.
+  await page.click('#run-methods');
+  await page.waitForSelector('#method-results tr[data-method="cv"]', { timeout: 60000 });
+  const ran = await page.$$eval('#method-results tr[data-method]', (rows) => rows.map((r) => [r.dataset.method, Number(r.dataset.trajectories)]));
+  for (const name of ['prime', 'cv', 'ranker', 'regressor']) {
+    const row = ran.find(([m]) => m === name);
+    if (!row || !(row[1] > 0)) fail(`compare did not run ${name} on the sample: ${JSON.stringify(ran)}`);
+  }
+  const onMap = await page.evaluate(() => window.workbench.view.methods.map((m) => m.name));
+  if (!onMap.includes('cv') || !onMap.includes('regressor')) fail(`the map draws methods ${onMap}`);
+  log(`compare ran ${ran.map(([m, n]) => `${m} (${n})`).join(', ')}`);
+  await page.click('#clear-methods');
   await page.click('button[data-tab="constraints"]');
 
   // Switches are checkboxes, counts move in whole steps (and the server refuses 2.5).
@@ -171,6 +185,22 @@ try {
   if (Math.abs(w - canvasBox.width) > 1 || Math.abs(h - canvasBox.height) > 1) fail(`the PNG link's size ${w}x${h} is not the canvas ${canvasBox.width}x${canvasBox.height}`);
   const figure = await fetch(png);
   if (figure.status !== 200) fail(`the on-screen PNG answered ${figure.status}`);
+  // ...and the layers shown: the scores layer switched on and a hidden rejection reason
+  // (curvature, in its colour) are what the SVG draws.
+  await page.click('button[data-tab="constraints"]');
+  await page.click('input[aria-label="show curvature"]');
+  await page.check('input[data-layer="scores"]');
+  const svgLink = new URL(await page.getAttribute('#download-svg', 'href'), url);
+  if (!svgLink.searchParams.get('layers').split(',').includes('scores')) fail(`the SVG link leaves out the scores layer on screen: ${svgLink}`);
+  if (svgLink.searchParams.get('hide') !== 'curvature') fail(`the SVG link draws the hidden curvature rejections: ${svgLink}`);
+  const curvatureColour = await page.evaluate(() => window.workbench.view.prediction.reasons.find((r) => r.name === 'curvature').colour);
+  const svgText = await (await fetch(svgLink)).text();
+  if (svgText.includes(curvatureColour)) fail(`the downloaded SVG draws the hidden reason (${curvatureColour})`);
+  if (!svgText.includes('#fde725')) fail('the downloaded SVG has no scores layer (its best-score colour)');
+  await page.click('input[aria-label="show curvature"]');
+  await page.uncheck('input[data-layer="scores"]');
+  await page.click('button[data-tab="compare"]');
+  log('downloads: view, size, scores layer and hidden reasons as on screen');
 
   // A link restores the view: tab, compare pin and selection included.
   const second = await context.newPage();
@@ -218,6 +248,15 @@ try {
   await page.click('#play');
   const t0After = Number(hashOf(page).get('t0'));
   if (!(t0After > t0Before)) fail(`playback did not advance t0 (${t0Before} -> ${t0After})`);
+  // Frames come from the generator alone; on stopping, the shown step is the scored reply
+  // with every state column (the inspector's plots need them).
+  await page.waitForFunction(() => document.body.dataset.busy !== 'true' && window.workbench.view.prediction.scored !== false, null, { timeout: 30000 });
+  const stopped = await page.evaluate(() => {
+    const p = window.workbench.view.prediction;
+    return { t0: p.t0, scored: p.scored, selected: p.prediction ? p.prediction.trajectories.length : 0, fields: p.state_columns.fields };
+  });
+  if (stopped.t0 !== t0After || !stopped.scored || !(stopped.selected > 0) || !stopped.fields.includes('x'))
+    fail(`after playback the view shows ${JSON.stringify(stopped)} for t0 ${t0After}`);
   log(`playback: t0 ${t0Before} -> ${t0After}`);
 
   // The metric over t0 for the current target fills its strip.
