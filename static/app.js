@@ -430,10 +430,12 @@ function stopPlaying() {
   if (token.frameShown) runPredict();
 }
 // The scoring side of playback: one scored request at a time, for the first step not yet
-// shown that it can reach, judged by how long the last scored reply took.
+// shown that it can reach, judged by how long the last scored reply took. It waits while
+// the frames run late: on a machine too busy for both, the 10 Hz frames come first.
 async function scoreAhead(token, range) {
   let latency = 300;
   while (playing === token) {
+    if (performance.now() - token.lateAt < 1000) { await new Promise((r) => setTimeout(r, 100)); continue; }
     const lead = Math.max(1, Math.ceil(latency / (1000 / PLAY_STEPS_PER_S)));
     const t0 = Math.min(range.max, state.t0 + lead);
     if (token.scored.has(t0)) { await new Promise((r) => setTimeout(r, 20)); continue; }
@@ -450,7 +452,7 @@ $('play').addEventListener('click', async () => {
   if (playing) return stopPlaying();
   const range = t0Range();
   if (!range) return;
-  const token = { steps: 0, scoredSteps: 0, started: performance.now(), scored: new Map(), frameShown: false };
+  const token = { steps: 0, scoredSteps: 0, started: performance.now(), scored: new Map(), frameShown: false, lateAt: -Infinity };
   playing = token;
   window.workbench.playback = token;
   $('play').textContent = '❚❚';
@@ -465,9 +467,15 @@ $('play').addEventListener('click', async () => {
     let result;
     try { result = await fetchAhead(frameBody(t0)); } catch (e) { showError(e); stopPlaying(); break; }
     if (playing !== token) break;
+    // On the 10 Hz clock: a step late by less than a step is caught up on the next ones;
+    // later than that, the clock restarts from now (no burst of steps after a stall).
     due += 1000 / PLAY_STEPS_PER_S;
     const wait = due - performance.now();
-    if (wait > 0) await new Promise((r) => setTimeout(r, wait)); else due = performance.now();
+    if (wait > 0) await new Promise((r) => setTimeout(r, wait));
+    else {
+      token.lateAt = performance.now();
+      if (-wait > 1000 / PLAY_STEPS_PER_S) due = performance.now();
+    }
     if (playing !== token) break;
     const scored = token.scored.get(t0);
     ++predictSerial;  // a slider request still in flight must not overwrite the playback
@@ -475,6 +483,8 @@ $('play').addEventListener('click', async () => {
     token.frameShown = !scored;
     token.steps += 1;
     if (scored) token.scoredSteps += 1;
+    token.lastShown = performance.now();
+    if (token.steps === 1) token.firstShown = token.lastShown;
   }
 });
 

@@ -164,9 +164,15 @@ async function measure(label, serverArgs, sceneChoice) {
     // share of them that showed the evaluator's scored reply.
     await page.click('#play');
     await page.waitForTimeout(3000);
-    const playback = await page.evaluate(() => { const p = window.workbench.playback; return { steps: p.steps, scored: p.scoredSteps || 0, s: (performance.now() - p.started) / 1000 }; });
+    const playback = await page.evaluate(() => {
+      const p = window.workbench.playback;
+      return { steps: p.steps, scored: p.scoredSteps || 0, s: (performance.now() - p.started) / 1000,
+        shown_s: p.lastShown && p.steps > 1 ? (p.lastShown - p.firstShown) / 1000 : null };
+    });
     await page.evaluate(() => { if (document.body.dataset.playing === 'true') document.querySelector('#play').click(); });
     result.playback_steps_per_s = round(playback.steps / playback.s);
+    // From the first step shown to the last (the first frame's fetch left out).
+    result.playback_steady_steps_per_s = playback.shown_s ? round((playback.steps - 1) / playback.shown_s) : null;
     result.playback_scored_share = playback.steps ? round(playback.scored / playback.steps, 2) : null;
     await page.waitForFunction(() => document.body.dataset.busy !== 'true', null, { timeout: 60000 });
 
@@ -216,5 +222,5 @@ for (const r of results) {
   console.error(`${r.label} (${r.scene}): first scene ${r.first_scene_ms} ms (click ${r.click_to_scene_ms ?? '-'} ms); ` +
     `slider->redraw p50 ${r.slider_redraw_ms.p50} ms p95 ${r.slider_redraw_ms.p95} ms (server p50 ${r.slider_redraw_ms.server_p50} ms, evaluator ${r.slider_redraw_ms.evaluator_p50} ms); default reply ${r.default_reply.wire_bytes} B on the wire ` +
     `(${r.default_reply.decoded_bytes} B decoded, ${r.default_reply.candidates} candidates); pan ${r.pan_fps_default} fps (full draw ${r.full_draw_ms_default} ms); ` +
-    `${r.heavy.candidates} candidates: ${r.heavy.wire_bytes} B, pan ${r.heavy.pan_fps} fps (full draw ${r.heavy.full_draw_ms} ms); playback ${r.playback_steps_per_s} steps/s (${r.playback_scored_share} of them scored)`);
+    `${r.heavy.candidates} candidates: ${r.heavy.wire_bytes} B, pan ${r.heavy.pan_fps} fps (full draw ${r.heavy.full_draw_ms} ms); playback ${r.playback_steps_per_s} steps/s (steady ${r.playback_steady_steps_per_s}; ${r.playback_scored_share} of them scored)`);
 }
