@@ -29,10 +29,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -330,12 +330,6 @@ struct MethodHooks {
   std::size_t parameters = 0;
 };
 
-// The shared training run: resume from the checkpoint, then per epoch train (the learning
-// rate schedule is the trainers' shared step decay), validate, checkpoint, save the model
-// and the log. Checkpoints and models are written beside and renamed (model_file.h), so
-// a run killed at any moment resumes from its last whole epoch and, since every epoch's
-// order and augmentation are seeded by (train.seed, epoch), ends with the same weights as
-// an uninterrupted run.
 // An epoch's validation minFDE6 over every validation sample (real and synthetic weighed by
 // their counts), the metric the model file is chosen on: the validation loss is not, since
 // the regressor's classification term grows (over-confidence) while its trajectories still
@@ -352,6 +346,12 @@ std::optional<double> validation_min_fde6(const json& entry) {
   return sum / samples;
 }
 
+// The shared training run: resume from the checkpoint, then per epoch train (the learning
+// rate schedule is the trainers' shared step decay), validate, checkpoint, save the model
+// and the log. Checkpoints and models are written beside and renamed (model_file.h), so
+// a run killed at any moment resumes from its last whole epoch and, since every epoch's
+// order and augmentation are seeded by (train.seed, epoch), ends with the same weights as
+// an uninterrupted run.
 template <class Example>
 int run_training(const RunContext& run, const Split<Example>& parts, json log, const MethodHooks<Example>& method,
                  const Clock::time_point run_start) {
