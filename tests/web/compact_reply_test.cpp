@@ -20,10 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string first_scene_id(const TestServer& server) {
-  return server.get("/api/scenes?limit=1").json()["scenes"][0]["id"].get<std::string>();
-}
-
 std::vector<std::uint8_t> from_base64(const std::string& text) {
   std::vector<std::uint8_t> out;
   std::uint32_t buffer = 0;

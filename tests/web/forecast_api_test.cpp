@@ -29,10 +29,6 @@ ServerOptions options_with_models(bool regressor) {
   return options;
 }
 
-std::string first_scene_id(const TestServer& server) {
-  return server.get("/api/scenes?limit=1").json()["scenes"][0]["id"].get<std::string>();
-}
-
 const json& method(const json& reply, const std::string& name) {
   for (const json& m : reply["methods"])
     if (m["name"] == name) return m;

@@ -19,11 +19,8 @@ using nlohmann::json;
 using prime::web::testing::Reply;
 using prime::web::testing::WorkerGate;
 using prime::web::testing::TestServer;
+using prime::web::testing::first_scene_id;
 using prime::web::testing::test_options;
-
-std::string first_scene_id(const TestServer& server) {
-  return server.get("/api/scenes?limit=1").json()["scenes"][0]["id"].get<std::string>();
-}
 
 void expect_json_error(const Reply& reply, int status, const std::string& field) {
   EXPECT_EQ(reply.status, status) << reply.body;

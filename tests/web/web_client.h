@@ -110,4 +110,9 @@ class TestServer {
   std::thread thread_;
 };
 
+// The id of the first scene the server lists.
+inline std::string first_scene_id(const TestServer& server) {
+  return server.get("/api/scenes?limit=1").json()["scenes"][0]["id"].get<std::string>();
+}
+
 }  // namespace prime::web::testing

@@ -38,26 +38,12 @@ std::shared_ptr<const LaneMap> left_turn_map() {
 // stops straight ahead 3.1 m on: it pulls into the intersection and waits there to turn,
 // as the drivers at the German inD intersection do. The lane bends away under it.
 Scene waiting_to_turn() {
-  Scene scene;
-  scene.id = "hand-made";
-  scene.map = left_turn_map();
-  scene.dt = 0.1;
-  scene.num_steps = 50;
-  Track t;
-  t.id = "target";
-  t.type = AgentType::Vehicle;
   double x = 8.0 - 5.0 * 1.9, v = 5.0;
-  for (std::size_t k = 0; k < 50; ++k) {
+  return testing::scene_with_target(left_turn_map(), [&](std::size_t k) {
     if (k > 19) v = std::max(0.0, v - 0.4);
     if (k > 0) x += (k > 19 ? v : 5.0) * 0.1;
-    t.position.emplace_back(x, 0.0);
-    t.heading.push_back(0.0);
-    t.velocity.emplace_back(v, 0.0);
-    t.valid.push_back(1);
-  }
-  t.has_heading = true;
-  scene.tracks.push_back(t);
-  return scene;
+    return testing::TargetStep{Vec2(x, 0.0), 0.0, Vec2(v, 0.0)};
+  });
 }
 
 TEST(StateBesideLanes, ACarWaitingInsideTheIntersectionIsCoveredByItsOwnHeading) {

@@ -27,26 +27,12 @@ std::shared_ptr<const LaneMap> straight_map(double half_width = 1.75) {
 // A target at (x0, y0) heading along +x, creeping at `speed` over the history, then
 // accelerating at 2 m/s^2 along the lane: a car pulling away.
 Scene pulling_away(double y0, double speed) {
-  Scene scene;
-  scene.id = "hand-made";
-  scene.map = straight_map();
-  scene.dt = 0.1;
-  scene.num_steps = 50;
-  Track t;
-  t.id = "target";
-  t.type = AgentType::Vehicle;
   double x = 10.0 - speed * 1.9;
-  for (std::size_t k = 0; k < 50; ++k) {
+  return testing::scene_with_target(straight_map(), [&](std::size_t k) {
     const double v = k <= 19 ? speed : speed + 2.0 * 0.1 * static_cast<double>(k - 19);
     if (k > 0) x += v * 0.1;
-    t.position.emplace_back(x, y0);
-    t.heading.push_back(0.0);
-    t.velocity.emplace_back(v, 0.0);
-    t.valid.push_back(1);
-  }
-  t.has_heading = true;
-  scene.tracks.push_back(t);
-  return scene;
+    return testing::TargetStep{Vec2(x, y0), 0.0, Vec2(v, 0.0)};
+  });
 }
 
 std::size_t feasible_changing_lane(const CandidateSet& set, double d0) {
@@ -112,25 +98,12 @@ TEST(LowSpeed, AStandingCarGetsCandidatesThatStayPhysical) {
 
 // A target driving a circle of radius 25 m around (0, 60) at 8 m/s, off the road surface.
 Scene circling_off_the_map() {
-  Scene scene;
-  scene.id = "hand-made";
-  scene.map = straight_map();
-  scene.dt = 0.1;
-  scene.num_steps = 50;
-  Track t;
-  t.id = "target";
-  t.type = AgentType::Vehicle;
   const double R = 25.0, v = 8.0;
-  for (std::size_t k = 0; k < 50; ++k) {
+  return testing::scene_with_target(straight_map(), [&](std::size_t k) {
     const double a = -0.5 * std::numbers::pi + v * 0.1 * (static_cast<double>(k) - 19.0) / R;
-    t.position.emplace_back(R * std::cos(a), 60.0 + R * std::sin(a));
-    t.heading.push_back(a + 0.5 * std::numbers::pi);
-    t.velocity.emplace_back(-v * std::sin(a), v * std::cos(a));
-    t.valid.push_back(1);
-  }
-  t.has_heading = true;
-  scene.tracks.push_back(t);
-  return scene;
+    return testing::TargetStep{Vec2(R * std::cos(a), 60.0 + R * std::sin(a)), a + 0.5 * std::numbers::pi,
+                               Vec2(-v * std::sin(a), v * std::cos(a))};
+  });
 }
 
 // A car at 8 m/s that brakes to a stop 1.6 s after t0 (5 m/s^2) and waits: it ends 6.4 m

@@ -42,9 +42,18 @@ inline Polyline straight_line(Vec2 a, Vec2 b, double step_m = 1.0) {
   return p;
 }
 
-// A target driving along `path` at constant `speed`, 20 observed + 30 future steps, dt 0.1,
-// current step t0 = 19 at arc length s_at_t0.
-inline Scene scene_on_path(std::shared_ptr<const LaneMap> map, const Polyline& path, double speed, double s_at_t0) {
+// One state of the target of a hand-made scene.
+struct TargetStep {
+  Vec2 position;
+  double heading = 0.0;
+  Vec2 velocity;
+};
+
+// A scene of one vehicle "target" on `map`, 20 observed + 30 future steps at dt 0.1 (t0 =
+// 19), every step recorded: `step(k)` gives step k's state and is called for k = 0..49 in
+// order, so it may carry state from one step to the next.
+template <class StepOf>
+Scene scene_with_target(std::shared_ptr<const LaneMap> map, StepOf step) {
   Scene scene;
   scene.id = "hand-made";
   scene.map = std::move(map);
@@ -53,19 +62,27 @@ inline Scene scene_on_path(std::shared_ptr<const LaneMap> map, const Polyline& p
   Track t;
   t.id = "target";
   t.type = AgentType::Vehicle;
-  const auto arc_len = cumulative_arc_length(path);
   for (std::size_t k = 0; k < 50; ++k) {
-    const double s = s_at_t0 + speed * 0.1 * (static_cast<double>(k) - 19.0);
-    const Vec2 p = point_at(path, arc_len, s);
-    const Vec2 q = point_at(path, arc_len, s + 0.1);
-    t.position.push_back(p);
-    t.heading.push_back(std::atan2(q.y() - p.y(), q.x() - p.x()));
-    t.velocity.push_back(speed * (q - p).normalized());
+    const TargetStep st = step(k);
+    t.position.push_back(st.position);
+    t.heading.push_back(st.heading);
+    t.velocity.push_back(st.velocity);
     t.valid.push_back(1);
   }
   t.has_heading = true;
   scene.tracks.push_back(t);
   return scene;
+}
+
+// A target driving along `path` at constant `speed`, current step t0 = 19 at arc length s_at_t0.
+inline Scene scene_on_path(std::shared_ptr<const LaneMap> map, const Polyline& path, double speed, double s_at_t0) {
+  const auto arc_len = cumulative_arc_length(path);
+  return scene_with_target(std::move(map), [&](std::size_t k) {
+    const double s = s_at_t0 + speed * 0.1 * (static_cast<double>(k) - 19.0);
+    const Vec2 p = point_at(path, arc_len, s);
+    const Vec2 q = point_at(path, arc_len, s + 0.1);
+    return TargetStep{p, std::atan2(q.y() - p.y(), q.x() - p.x()), speed * (q - p).normalized()};
+  });
 }
 
 inline PredictionSample sample_at_19() { return {"hand-made", "target", 19, 20, 30, SampleOrigin::Window}; }
