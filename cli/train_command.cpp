@@ -272,6 +272,7 @@ struct RunContext {
   int rank = 0, world_size = 1, threads = 1;
   double cache_mb = 8192;                        // --cache-mb
   std::optional<std::string> feature_cache_dir;  // --feature-cache
+  std::optional<std::string> init_from = std::nullopt;  // --init-from
 };
 
 // Every rank's value summed (a world of one: the value itself).
@@ -585,13 +586,20 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
               << grid_history << " + " << grid_future << " (the setting's grid)\n";
   Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
 
-  Evaluator model(settings.model, settings.train.seed);
+  // --init-from: fine-tune another model's weights (same architecture, any setting). The
+  // network reads sequences of any length, so a model of a short horizon is a start for a
+  // longer one where that horizon has few samples.
+  Evaluator model = run.init_from ? Evaluator::load(*run.init_from, settings.model)
+                                  : Evaluator(settings.model, settings.train.seed);
+  const ModelSetting init_setting = model.trained_setting();
   model.set_trained_setting(ModelSetting::requested(run.params));
   Trainer trainer(model, settings.train);
   trainer.set_rank_group(run.ranks);
   json log = run_log(run, pass.roots, pass.seconds, {"model.", "train.", "predict."});
   log["samples_skipped_other_steps"] = other_grid;
   log["feature_cache"] = cache_log;
+  if (run.init_from)
+    log["initialised_from"] = {{"model", *run.init_from}, {"setting", json::parse(init_setting.to_json())}};
   log["candidate_subsampling"] =
       settings.train.max_candidates == 0
           ? std::string("none: every feasible candidate is scored in training")
@@ -739,6 +747,9 @@ int train(const ParsedArgs& args) {
   run.validate_every = args.get_count("validate-every", 1);
   run.threads = static_cast<int>(args.get_count("threads", 1));
   run.feature_cache_dir = args.get("feature-cache");
+  run.init_from = args.get("init-from");
+  if (run.init_from && method != "prime")
+    throw UsageError("--init-from is for --method prime (the regressor's output layer is sized by its horizon)");
   if (const auto mb = args.get_number("cache-mb")) run.cache_mb = *mb;
   std::unique_ptr<RankGroup> ranks;
   if (dist.world_size > 1) {
@@ -797,6 +808,10 @@ std::vector<CommandSpec> train_commands() {
                         text("feature-cache", "DIR",
                              "also keep them on disk in DIR, keyed by data, tunables and executable: a rerun, a resume or "
                              "another rank with the same key skips the generator"),
+                        text("init-from", "MODEL",
+                             "start from this PRIME model's weights instead of a fresh initialisation (fine-tuning; same "
+                             "model.* architecture, any setting: e.g. an av1 model as the start of an av2 one); the log "
+                             "records it; a --resume checkpoint takes precedence"),
                         flag("quiet", "no progress bar")}),
            train}};
 }

@@ -31,6 +31,63 @@ std::vector<std::size_t> greedy_nms(const std::vector<Vec2>& endpoints, const st
   return kept;
 }
 
+ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vector<double>& scores, std::size_t k,
+                             double radius_m) {
+  if (endpoints.size() != scores.size())
+    throw std::invalid_argument("greedy_mass_cover: endpoints and scores differ in length");
+  constexpr std::size_t kMaxCentres = 512;
+  const std::size_t n = scores.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] > scores[b]; });
+  const std::size_t centres = std::min(n, kMaxCentres);
+  // Each centre's neighbourhood, once: k passes then only sum what is left.
+  const double r2 = radius_m * radius_m;
+  std::vector<std::vector<std::size_t>> near(centres);
+  for (std::size_t c = 0; c < centres; ++c)
+    for (std::size_t j = 0; j < n; ++j)
+      if ((endpoints[order[c]] - endpoints[j]).squaredNorm() <= r2) near[c].push_back(j);
+  std::vector<double> left(scores.begin(), scores.end());
+  std::vector<bool> taken(n, false), blocked(centres, false);
+  ModeChoice out;
+  while (out.picked.size() < std::min(k, n)) {
+    double best_mass = 0.0;
+    std::size_t best = centres;
+    for (std::size_t c = 0; c < centres; ++c) {
+      if (taken[order[c]] || blocked[c]) continue;
+      double mass = 0.0;
+      for (std::size_t j : near[c]) mass += left[j];
+      if (mass > best_mass) best_mass = mass, best = c;  // strict: ties keep the higher score
+    }
+    if (best == centres) break;
+    out.picked.push_back(order[best]);
+    out.mass.push_back(best_mass);
+    taken[order[best]] = true;
+    for (std::size_t j : near[best]) left[j] = 0.0;
+    // As under NMS, no two picks closer than the radius: a pick beside an earlier one
+    // would only take the rim of its neighbourhood.
+    for (std::size_t c = 0; c < centres; ++c)
+      blocked[c] = blocked[c] || (endpoints[order[c]] - endpoints[order[best]]).squaredNorm() < r2;
+  }
+  for (std::size_t i : order) {
+    if (out.picked.size() >= k) break;
+    if (taken[i]) continue;
+    out.picked.push_back(i);
+    out.mass.push_back(0.0);  // inside what earlier picks cover: nothing new
+    taken[i] = true;
+  }
+  return out;
+}
+
+ModeChoice select_modes(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
+                        const PredictSettings& settings) {
+  if (settings.cover_mass) return greedy_mass_cover(endpoints, scores, settings.k, settings.nms_threshold_m);
+  ModeChoice out;
+  out.picked = greedy_nms(endpoints, scores, settings.k, settings.nms_threshold_m);
+  for (std::size_t i : out.picked) out.mass.push_back(scores[i]);
+  return out;
+}
+
 Prediction make_prediction(const CandidateSet& set, const SampleFeatures& features, const std::vector<float>& scores,
                            const PredictSettings& settings) {
   if (scores.size() != features.num_candidates)
@@ -50,15 +107,16 @@ Prediction make_prediction(const CandidateSet& set, const SampleFeatures& featur
     out.scores[features.candidate_index[n]] = scores[n];
   }
   // NMS distances in the features' frame are metres: the frame is a rigid motion.
-  const std::vector<std::size_t> picked = greedy_nms(endpoints, score, settings.k, settings.nms_threshold_m);
+  const ModeChoice choice = select_modes(endpoints, score, settings);
   double total = 0.0;
-  for (std::size_t n : picked) total += score[n];
-  for (std::size_t n : picked) {
+  for (double m : choice.mass) total += m;
+  for (std::size_t i = 0; i < choice.picked.size(); ++i) {
+    const std::size_t n = choice.picked[i];
     PredictedTrajectory p;
     p.candidate_index = features.candidate_index[n];
     p.candidate = set.feasible[p.candidate_index];
     p.score = score[n];
-    p.probability = total > 0.0 ? score[n] / total : 1.0 / static_cast<double>(picked.size());
+    p.probability = total > 0.0 ? choice.mass[i] / total : 1.0 / static_cast<double>(choice.picked.size());
     out.trajectories.push_back(std::move(p));
   }
   return out;

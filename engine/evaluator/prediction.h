@@ -1,7 +1,7 @@
 #pragma once
 // The evaluator's answer for one sample: K trajectories chosen from the scored candidates
-// by greedy non-maximum suppression, with probabilities renormalised over the K. Plain
-// values, no torch, so renderers, metrics and the web layer can use it directly.
+// (select_modes), each with a probability. Plain values, no torch, so renderers, metrics
+// and the web layer can use it directly.
 #include "evaluator/features.h"
 #include "evaluator/settings.h"
 #include "generator/candidates.h"
@@ -15,7 +15,7 @@ struct PredictedTrajectory {
   Candidate candidate;              // full state, copied from the candidate set
   std::size_t candidate_index = 0;  // into CandidateSet::feasible
   double score = 0.0;               // the network's probability over all candidates
-  double probability = 0.0;         // renormalised over the K returned
+  double probability = 0.0;         // this mode's share of the K (see select_modes)
 };
 
 struct Prediction {
@@ -35,6 +35,29 @@ struct Prediction {
 // endpoints, best first.
 std::vector<std::size_t> greedy_nms(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
                                     std::size_t k, double threshold_m);
+
+// Greedy probability-mass cover, the greedy maximum of the model's own chance that the
+// truth ends within radius_m of some pick (1 - MR at that threshold). The network spreads
+// the probability of one future over many candidates near it (neighbouring speeds and
+// offsets), so the single highest score is often not where the most mass is. Each pick is
+// the candidate, at least radius_m from every earlier pick (as under NMS), whose endpoint
+// neighbourhood (radius_m) holds the most probability no earlier pick covers; that mass is
+// its probability. Centres are the 512 highest-scored candidates (mass is counted over
+// all). When the centres' mass is all covered before k picks, the best remaining
+// candidates by score fill up to k with mass 0. Returns indices into endpoints, largest
+// mass first, and the masses.
+struct ModeChoice {
+  std::vector<std::size_t> picked;
+  std::vector<double> mass;
+};
+ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vector<double>& scores, std::size_t k,
+                             double radius_m);
+
+// The K of a prediction under settings: greedy_mass_cover with predict.nms_threshold_m as
+// radius, or greedy NMS (predict.cover_mass = 0, masses = the picks' own scores).
+// Probabilities are the masses renormalised over the K.
+ModeChoice select_modes(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
+                        const PredictSettings& settings);
 
 // scores: one per feature candidate (SampleFeatures order), summing to 1.
 Prediction make_prediction(const CandidateSet& set, const SampleFeatures& features, const std::vector<float>& scores,

@@ -52,7 +52,8 @@ std::vector<ParamBinding<PredictSettings>> predict_bindings() {
   using S = PredictSettings;
   return {
       {"predict.k", &S::k, 1.0, 100.0, 1.0, "count", "Trajectories returned per target (K)"},
-      {"predict.nms_threshold_m", &S::nms_threshold_m, 0.0, 20.0, 0.1, "m", "Greedy NMS: a candidate whose endpoint lies this close to a kept one is skipped"},
+      {"predict.nms_threshold_m", &S::nms_threshold_m, 0.0, 20.0, 0.1, "m", "Endpoints this close count as one mode: a kept one suppresses (NMS) or covers (cover_mass) the others"},
+      {"predict.cover_mass", &S::cover_mass, 0, 1, 1, "bool", "Pick the K modes whose endpoint neighbourhoods cover the most probability mass, each with its covered share (0: greedy NMS by peak score)"},
   };
 }
 }  // namespace

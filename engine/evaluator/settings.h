@@ -67,6 +67,10 @@ struct TrainSettings {
 struct PredictSettings {
   std::size_t k = 6;                 // trajectories returned
   double nms_threshold_m = 2.0;      // endpoints closer than this suppress each other
+  // How the K are chosen from the scored candidates: by the probability mass each one's
+  // neighbourhood covers (greedy set cover, radius nms_threshold_m), or by peak score
+  // (greedy NMS). See select_modes.
+  bool cover_mass = true;
 
   static std::vector<ParamSpec> param_specs();
   static PredictSettings from(const ParamSet& params);

@@ -333,7 +333,7 @@ ValidationResult Trainer::validate(const std::vector<TrainingExample>& val, cons
       std::vector<Vec2> endpoints(ex.features.num_candidates);
       std::vector<double> score(gamma.begin(), gamma.end());
       for (std::size_t n = 0; n < endpoints.size(); ++n) endpoints[n] = ex.features.endpoint(n);
-      const auto picked = greedy_nms(endpoints, score, predict.k, predict.nms_threshold_m);
+      const auto picked = select_modes(endpoints, score, predict).picked;
       const ForecastErrors e = forecast_errors(ex, picked, miss_threshold_m);
       double* r = &results[i * 4];
       r[0] = ce;
