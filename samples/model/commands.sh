@@ -20,10 +20,26 @@ done; wait
 $P train --data ../shared/data --split train --epochs 20 --method regressor --out /tmp/m/regressor.pt \
   --param train.batch=16 --param train.lr_step_epochs=10 --param train.learning_rate=0.0005 --resume --threads 1 --quiet
 
-# Argoverse 2 setting: prime_av2.pt and regressor_av2.pt are last session's (their logs
-# hold their commands). Retrained here on the same split (531 samples, 8 and 20 epochs,
-# keep_nearest 1) they were no better on its validation side (PRIME MR6 0.834 / minFDE6
-# 16.6 against 0.814 / 15.8; regressor 0.787 / 6.81 against 0.732 / 7.29) and were not shipped.
+# Argoverse 2 setting (5 s + 6 s), made 2026-12-16 14:39-15:52 UTC from a build of 798ded8's
+# parent tree (the same code), at load 5-8: PRIME fine-tuned from the av1 model above
+# (--init-from; trained from scratch on these 996 windows it stayed near uniform), in two
+# stages; windows every 0.5 s (sample.stride_s) for more samples of the few recordings long
+# enough; tau scaled with the horizon (Dist sums 60 steps, not 30). Stage 1's log is
+# prime_av2_stage1_training_log.json, stage 2's (the shipped file, its epoch 6)
+# prime_av2_training_log.json.
+$P train --data ../shared/data --setting av2 --split train --epochs 8 --init-from samples/model/prime.pt \
+  --out /tmp/m/prime_av2_stage1.pt --log /tmp/m/prime_av2_stage1_training_log.json \
+  --param train.batch=8 --param train.lr_step_epochs=6 --param train.learning_rate=0.0005 \
+  --param train.max_candidates=64 --param train.keep_nearest=1 --param train.tau=20 --param sample.stride_s=0.5 \
+  --validate-every 4 --resume --threads 1 --quiet
+$P train --data ../shared/data --setting av2 --split train --epochs 6 --init-from /tmp/m/prime_av2_stage1.pt \
+  --out /tmp/m/prime_av2.pt --log /tmp/m/prime_av2_training_log.json \
+  --param train.batch=8 --param train.lr_step_epochs=4 --param train.learning_rate=0.0003 \
+  --param train.max_candidates=64 --param train.keep_nearest=1 --param train.tau=20 --param train.seed=2 \
+  --param sample.stride_s=0.5 --validate-every 3 --resume --threads 1 --quiet
+# regressor_av2.pt is an earlier session's (its log holds its command). Retrained here on the
+# same 0.5 s windows (20 epochs, epoch 8 chosen) it scored MR6 0.781 / minFDE6 6.96 / minFDE1
+# 23.0 on the validation side against the shipped one's 0.732 / 7.29 / 14.0, and was not shipped.
 
 # INTERACTION setting (1 s + 3 s), trained WITHOUT the INTERACTION recording (EP0 stays
 # unseen for `prime eval --setting interaction`), on the first 24 scenes of each folder: a
