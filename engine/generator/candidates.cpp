@@ -235,7 +235,7 @@ struct SplineCheck {
   };
   std::vector<Tap> taps;
   std::vector<Vec2> u, w, step_u, step_w;
-  SplineFactors factors;
+  SplineFactors factors{};  // {} (direct-initialized): clang 14 refuses the explicit constructor where an aggregate initializer omits this member
   // Derivatives at the knots of the spline through u (base) and w (per metre of offset).
   std::vector<double> dux, duy, mux, muy, dwx, dwy, mwx, mwy;
   std::size_t profile = SIZE_MAX;  // longitudinal profile they were made for
