@@ -15,16 +15,18 @@
 #
 # Re-runnable: the build folders are kept, so a second run rebuilds only what changed.
 # Both are cold builds with other flags than build/ (ccache helps on a rerun only), at
-# -O1 -g1 (ASan's advice: fast enough to run, line numbers in every report) under
-# `nice -n ${NICE:-19}` with ${JOBS:-1} compile job(s); on a shared machine run it in the
-# background: `nohup scripts/sanitize.sh > sanitize.log 2>&1 &`. Logs of every step are in
+# -O1 -g1 (ASan's advice: fast enough to run, line numbers in every report) with ${JOBS:-1}
+# compile job(s) at normal priority (`NICE=N` lowers it; on a machine whose kernel groups CPU
+# per session a nice-19 job in a busy session gets next to none); on a shared machine run it
+# in its own session in the background: `setsid scripts/sanitize.sh > sanitize.log 2>&1 &`.
+# ASAN_STAGE1=0 skips stage 1 (stage 2 runs those tests too, with g++). Logs of every step are in
 # build-fuzz/sanitize/, build-asan/sanitize/ and build-tsan/sanitize/. Suppressions (uninstrumented libraries
 # only) are in scripts/sanitizers/, each with the reason it is there.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${JOBS:-1}
-niceness=${NICE:-19}
+niceness=${NICE:-0}
 which=${1:-all}
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
@@ -80,18 +82,20 @@ if [[ $which == all || $which == asan ]]; then
     read -r -a programs <<< "$ASAN_TARGETS"
     run_programs targets build-asan "${programs[@]}"
   else
-    # Stage 1, early results: the test programs that do not link libtorch and every fuzz
-    # target over its regression inputs, built with clang in build-fuzz, the configuration
-    # of scripts/fuzz.sh (ASan + UBSan, objects shared with the fuzz runs).
-    echo "== ASan + UBSan, stage 1: engine, io and integration tests, fuzz regressions (build-fuzz, clang)"
-    logs=build-fuzz/sanitize
-    mkdir -p "$logs"
-    rm -f "$logs"/*.log
-    cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
-      -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=ON -DPRIME_BUILD_BENCHMARKS=OFF > "$logs/configure.log" 2>&1
-    quick=(engine_tests io_tests integration_tests)
-    while read -r name; do quick+=("fuzz_$name"); done < build-fuzz/fuzz/targets.txt
-    run_programs stage1 build-fuzz "${quick[@]}"
+    if [[ ${ASAN_STAGE1:-1} != 0 ]]; then
+      # Stage 1, early results: the test programs that do not link libtorch and every fuzz
+      # target over its regression inputs, built with clang in build-fuzz, the configuration
+      # of scripts/fuzz.sh (ASan + UBSan, objects shared with the fuzz runs).
+      echo "== ASan + UBSan, stage 1: engine, io and integration tests, fuzz regressions (build-fuzz, clang)"
+      logs=build-fuzz/sanitize
+      mkdir -p "$logs"
+      rm -f "$logs"/*.log
+      cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
+        -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=ON -DPRIME_BUILD_BENCHMARKS=OFF > "$logs/configure.log" 2>&1
+      quick=(engine_tests io_tests integration_tests)
+      while read -r name; do quick+=("fuzz_$name"); done < build-fuzz/fuzz/targets.txt
+      run_programs stage1 build-fuzz "${quick[@]}"
+    fi
     # Stage 2: everything (libtorch included) with g++ in build-asan, the whole suite under ctest.
     echo "== ASan + UBSan, stage 2: every test (build-asan, g++)"
     logs=build-asan/sanitize
