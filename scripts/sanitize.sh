@@ -2,7 +2,8 @@
 # The sanitizer pass: the whole test suite built with AddressSanitizer + UndefinedBehavior-
 # Sanitizer (stage 1: the tests without libtorch and the fuzz regressions, clang, in
 # build-fuzz; stage 2: everything, g++, in build-asan), then the web and work-queue tests
-# built with ThreadSanitizer (build-tsan). Ends with a summary of what was built, what ran and what the sanitizers
+# built with ThreadSanitizer (build-tsan: stage 1 the work queue and its tests alone, stage 2
+# web_tests and `prime`). Ends with a summary of what was built, what ran and what the sanitizers
 # reported; exits non-zero when a build fails, a test fails or a sanitizer reports.
 #
 #   scripts/sanitize.sh            both passes
@@ -12,6 +13,8 @@
 #                                  ctest): a quick pass that skips the libtorch builds
 #   TSAN_FILTER='WorkQueue*' scripts/sanitize.sh tsan
 #                                  a gtest filter for the TSan run of web_tests
+#   TSAN_WEB=0 scripts/sanitize.sh tsan
+#                                  only the TSan work-queue stage (no libtorch build)
 #
 # Re-runnable: the build folders are kept, so a second run rebuilds only what changed.
 # Both are cold builds with other flags than build/ (ccache helps on a rerun only), at
@@ -28,8 +31,8 @@ root=$(pwd)
 jobs=${JOBS:-1}
 niceness=${NICE:-0}
 which=${1:-all}
-launcher=()
-command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+launcher=() launcher_exe=()
+command -v ccache > /dev/null && { launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); launcher_exe=(ccache); }
 flags=(-G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
        "${launcher[@]}" -DPRIME_BUILD_BENCHMARKS=OFF)
 
@@ -123,11 +126,27 @@ if [[ $which == all || $which == tsan ]]; then
   logs=build-tsan/sanitize
   mkdir -p "$logs"
   rm -f "$logs"/*.log
-  cmake -S . -B build-tsan "${flags[@]}" -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
+  # Stage 1, seconds to build: the work queue and its tests alone (no libtorch, no CMake).
+  if ! nice -n "$niceness" "${launcher_exe[@]}" g++ -std=c++20 -O1 -g -fsanitize=thread -I. tests/web/work_queue_test.cpp \
+       web/work_queue.cpp -lgtest_main -lgtest -pthread -o build-tsan/work_queue_tests > "$logs/build-work-queue.log" 2>&1; then
+    note "tsan: build of work_queue_tests FAILED (tail of $logs/build-work-queue.log below)"; tail -n 30 "$logs/build-work-queue.log"; status=1
+  else
+    nice -n "$niceness" build-tsan/work_queue_tests > "$logs/work_queue_tests.log" 2>&1
+    rc=$?
+    found=$(reports "$logs/work_queue_tests.log")
+    line=$(grep -E '^\[  PASSED  \]|^\[  FAILED  \].*tests?, listed' "$logs/work_queue_tests.log" | tr '\n' ' ')
+    note "tsan: work_queue_tests exit $rc: ${line:-no gtest summary}; $found sanitizer report(s)"
+    if [[ $rc != 0 || $found != 0 ]]; then status=1; grep -A 30 -m 3 'WARNING: ThreadSanitizer' "$logs/work_queue_tests.log"; fi
+  fi
+  # Stage 2: web_tests (the work-queue tests again, the server, caches and failure jobs)
+  # and the `prime` binary they run, all built with TSan; TSAN_WEB=0 skips it.
+  if [[ ${TSAN_WEB:-1} == 0 ]]; then
+    note "tsan: web_tests skipped (TSAN_WEB=0)"
+  elif ! cmake -S . -B build-tsan "${flags[@]}" -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
-    > "$logs/configure.log" 2>&1
-  # web_tests hold the work-queue tests too; they run the `prime` binary (built with it).
-  if ! nice -n "$niceness" cmake --build build-tsan -j "$jobs" --target web_tests > "$logs/build.log" 2>&1; then
+    > "$logs/configure.log" 2>&1; then
+    note "tsan: configure FAILED ($logs/configure.log)"; status=1
+  elif ! nice -n "$niceness" cmake --build build-tsan -j "$jobs" --target web_tests > "$logs/build.log" 2>&1; then
     note "tsan: build FAILED (tail of $logs/build.log below)"; tail -n 30 "$logs/build.log"; status=1
   else
     # The tests expect the repository root as working directory (../shared/data, samples/).
