@@ -197,7 +197,9 @@ PathProjection ReferencePath::project_near(const Vec2& p, double hint) const {
   const auto station = [&](double s) {
     return static_cast<std::size_t>(std::clamp(s / spacing_, 0.0, static_cast<double>(n - 1)));
   };
-  const std::size_t lo = station(hint - window), hi = std::max(lo + 1, std::min(n - 1, station(hint + window) + 1));
+  // lo <= n - 2: a hint past the path's end must still leave a segment [lo, lo + 1] to scan.
+  const std::size_t lo = std::min(station(hint - window), n - 2);
+  const std::size_t hi = std::max(lo + 1, std::min(n - 1, station(hint + window) + 1));
   const PathProjection near = project_between(p, lo, hi);
   // At an edge of the window (not of the path) the nearest point may lie beyond it.
   const bool at_edge = (lo > 0 && near.s <= stations_[lo].s + 1e-9) || (hi < n - 1 && near.s >= stations_[hi].s - 1e-9);
