@@ -119,7 +119,8 @@ TEST(LegendPlacement, AvoidsTheSubjectAndPrefersTheEmptiestCorner) {
   // Bottom-left: the only corner with neither subject nor clutter.
   EXPECT_LT(placement->box.x0, 50);
   EXPECT_GT(placement->box.y1, 250);
-  for (const auto& p : subject.primitives) EXPECT_FALSE(primitive_meets(p, placement->box, f.view));
+  // Looked up again: adding "candidates" may have moved the layers `subject` referred to (ASan).
+  for (const auto& p : f.layer("gt").primitives) EXPECT_FALSE(primitive_meets(p, placement->box, f.view));
   // The SVG draws it there.
   const std::string svg = render_svg(f);
   EXPECT_NE(svg.find("data-kind=\"legend-box\""), std::string::npos);

@@ -86,7 +86,9 @@ TEST(WebApi, TheServedTunablesAreTheDefaultsOfEveryRequest) {
   served.set("sample.history_s", 1.0);
   options.workbench.defaults = served;
   TestServer server(options);
-  for (const json& p : server.get("/api/params").json()["params"])
+  // Held by name: a range-for over a member of the temporary reply reads freed memory (ASan).
+  const json params = server.get("/api/params").json();
+  for (const json& p : params["params"])
     if (p["name"] == "sample.history_s") EXPECT_EQ(p["default"].get<double>(), 1.0);
   const json body = server.post_json("/api/predict", {{"scene", first_scene_id(server)}, {"states", "none"}}).json();
   EXPECT_EQ(body["sample"]["history_steps"].get<int>(), 10) << body["sample"];
