@@ -282,6 +282,9 @@ TEST(Tessellation, EarClippingCoversConcaveAreaExactly) {
 }
 
 TEST(PngRenderer, MemoryStaysFlatOverManyFigures) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "under ASan resident memory holds its quarantine of freed blocks, not the renderer's";
+#endif
   const auto figure = [](int i) {
     Figure f = blank(256, 256, 0.4);
     Layer& layer = f.layer("many");
@@ -303,6 +306,9 @@ TEST(PngRenderer, MemoryStaysFlatOverManyFigures) {
 }
 
 TEST(PngRenderer, ContextsAreFreedOnDestruction) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "under ASan resident memory holds its quarantine of freed blocks, not the renderer's";
+#endif
   { PngRenderer warm; warm.render_rgba(blank(256, 256)); }
   const std::size_t before = prime::testing::resident_bytes();
   for (int i = 0; i < 8; ++i) {
