@@ -23,6 +23,7 @@ std::vector<ParamBinding<SamplingSettings>> sampling_bindings() {
       {"sampling.lane_width", &S::lane_width, 0.0, 12.0, 0.1, "m", "d_lane: end offsets span [-d_lane/2, d_lane/2]"},
       {"sampling.dt", &S::dt, 0.05, 0.5, 0.05, "s", "Time step of the sampled trajectory states"},
       {"sampling.low_speed", &S::low_speed, 0.0, 15.0, 0.5, "m/s", "Below this speed lateral profiles are d(s) over the distance driven, not d(t)"},
+      {"sampling.turn_in_share", &S::turn_in_share, 0.05, 1.0, 0.05, "share", "A d(s) profile turns onto its path's heading over at least the distance that keeps that turn within this share of the curvature limit"},
       {"sampling.state_fallback", &S::state_fallback, 0, 1, 1, "bool", "Targets with no feasible lane candidate get a reference path from their own heading and turn rate (and where every candidate leaves the mapped road surface, off-road is not judged)"},
       {"sampling.state_beside_lanes", &S::state_beside_lanes, 0, 1, 1, "bool", "The reference from the target's own state is sampled beside the lane paths where it parts from every reachable one within the distance the candidates drive"},
       {"sampling.stop_profiles", &S::stop_profiles, 0, 1, 1, "bool", "End speeds below zero become profiles that stop before the horizon (the grid of end positions goes on)"},
@@ -101,6 +102,10 @@ std::vector<double> linspace(double lo, double hi, std::size_t n) {
 // holds that candidate; a copy on this path (d held at, say, -3.5 m) duplicates it under
 // another Frenet context, and with those copies the evaluator stopped learning
 // (tests/evaluator/training_test.cpp).
+// The largest |g''(x)| over [0, 1] of g(x) = x - 6 x^3 + 8 x^4 - 3 x^5, the quintic from
+// slope 1 to rest (g(0) = g(1) = 0, g'(0) = 1, g'(1) = g''(0) = g''(1) = 0); at x = 0.2427.
+constexpr double kTurnInBend = 3.9403;
+
 std::vector<double> end_offsets(double d0, const SamplingSettings& sp) {
   std::vector<double> v = linspace(-0.5 * sp.lane_width, 0.5 * sp.lane_width, sp.offset_count);
   if (v.empty() || std::abs(d0) > 0.5 * sp.lane_width) return v;
@@ -399,6 +404,11 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
     v_lo = std::max(v_lo, v0 * (t_min / T - 1.0));
   }
   const double v_hi = std::max(v_lo, std::min(sp.speed_cap, v0 + sp.speed_span * T));
+  // The shortest distance over which the d(s) profile that holds its offset turns onto the
+  // path's heading within turn_in_share of the curvature limit: its bend d'' peaks at
+  // kTurnInBend |d0'| / L over a distance L (the quintic from slope d0' to 0, zero offset
+  // change), so L = kTurnInBend |d0'| / (share * max_curvature).
+  const double turn_in = kTurnInBend * std::abs(d0_s) / std::max(sp.turn_in_share * ctx.cs.max_curvature, 1e-9);
   const std::size_t steps = ctx.times.size();
   auto ps = std::make_shared<PathSampling>(steps, sp.speed_count, sp.offset_count);
   ps->times = ctx.times;
@@ -441,10 +451,12 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
     if (arc_length || stops) {
       ps->arc[i] = 1;
       if (ps->lateral_arc.empty()) ps->lateral_arc.resize(sp.speed_count * steps);
-      // d(s): quintic from [d0, d0', 0] to [d_j, 0, 0] over the distance this profile drives.
+      // d(s): quintic from [d0, d0', 0] to [d_j, 0, 0] over the distance this profile drives,
+      // or over the turn-in distance where that is longer (the profile then ends partway).
       const double travel = std::max(ps->s[i * steps + steps - 1] - f0.s, 1e-3);
-      const QuinticPolynomial base = quintic_from_boundary(d0, d0_s, 0.0, 0.0, 0.0, 0.0, travel);
-      const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, travel);
+      const double span = std::max(travel, turn_in);
+      const QuinticPolynomial base = quintic_from_boundary(d0, d0_s, 0.0, 0.0, 0.0, 0.0, span);
+      const QuinticPolynomial unit = quintic_from_boundary(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, span);
       for (std::size_t k = 0; k < steps; ++k) {
         const double u = std::clamp(ps->s[i * steps + k] - f0.s, 0.0, travel);
         ps->lateral_arc[i * steps + k] = {base.value(u), base.d1(u), base.d2(u), unit.value(u), unit.d1(u), unit.d2(u)};

@@ -28,6 +28,13 @@ struct SamplingSettings {
   // (Werling et al. 2010): a car pulling away or stopping changes lane over the distance it
   // drives, not over the seconds it waits.
   double low_speed = 3.0;
+  // A d(s) profile turns from the target's heading onto its path's over at least the
+  // distance in which that turn stays within this share of constraints.max_curvature (the
+  // rest is left to the path's own bends), however little the profile drives: a car pulling
+  // away at an angle to its lane, or creeping while it waits, is partway through that turn
+  // at the horizon instead of bending at a radius no car can drive (Werling et al. 2010
+  // plan d(s) over a distance, not over the travel of one speed profile).
+  double turn_in_share = 0.5;
   // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;

@@ -96,6 +96,51 @@ TEST(LowSpeed, AStandingCarGetsCandidatesThatStayPhysical) {
   }
 }
 
+// A car standing at (10, 0.5) pointing 0.4 rad left of its straight lane (it pulled in at
+// an angle), pulling away along its heading at 1 m/s^2 from t0.
+Scene standing_at_an_angle() {
+  const double heading = 0.4;
+  const Vec2 forward(std::cos(heading), std::sin(heading));
+  double travelled = 0.0;
+  return testing::scene_with_target(straight_map(), [&](std::size_t k) {
+    const double v = k <= 19 ? 0.0 : 0.1 * static_cast<double>(k - 19);
+    travelled += 0.1 * v;
+    return testing::TargetStep{Vec2(10.0, 0.5) + travelled * forward, heading, v * forward};
+  });
+}
+
+TEST(LowSpeed, ACarAtAnAngleToItsLaneTurnsOntoItWithinTheCurvatureLimitHoweverLittleItDrives) {
+  // Turning 0.4 rad onto the lane within the few metres a slow profile drives bends at more
+  // than any car can; over the turn-in distance, the profile that holds its offset bends at
+  // most turn_in_share of the limit (on this straight lane, its path's only bend), so it is
+  // never rejected for curvature, and feasible where it drives a few metres only, partway
+  // through the turn at the horizon.
+  const Scene scene = standing_at_an_angle();
+  const GeneratorSettings s = defaults();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), s);
+  ASSERT_FALSE(set.paths.empty());
+  ASSERT_EQ(set.paths[0].origin, PathOrigin::Lanes);
+  ASSERT_TRUE(set.paths[0].arc_length_lateral);
+  const double d0 = 0.5;
+  std::size_t holding = 0, short_feasible = 0;
+  for (const auto* group : {&set.feasible, &set.rejected})
+    for (const Candidate& c : *group) {
+      if (c.path != 0 || std::abs(c.end_offset - d0) > 1e-9) continue;
+      ++holding;
+      EXPECT_NE(c.reason, RejectReason::Curvature) << "end speed " << c.end_speed;
+      short_feasible += c.feasible() && c.states.back().s - set.paths[0].target_s < 5.0;
+      for (const TrajectoryState& st : c.states)
+        ASSERT_LE(std::abs(st.kappa), s.sampling.turn_in_share * s.constraints.max_curvature + 1e-6)
+            << "end speed " << c.end_speed << " at t " << st.t;
+    }
+  EXPECT_EQ(holding, s.sampling.speed_count);
+  EXPECT_GT(short_feasible, 0u);
+  // The slowest profiles start along the car's own heading, not the lane's.
+  for (const Candidate& c : set.feasible)
+    if (c.path == 0 && c.states.back().s - set.paths[0].target_s < 1.0)
+      EXPECT_NEAR(c.states.front().heading, 0.4, 0.05) << "end offset " << c.end_offset;
+}
+
 // A target driving a circle of radius 25 m around (0, 60) at 8 m/s, off the road surface.
 Scene circling_off_the_map() {
   const double R = 25.0, v = 8.0;
