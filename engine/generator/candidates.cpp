@@ -40,6 +40,7 @@ std::vector<ParamBinding<ConstraintSettings>> constraint_bindings() {
       {"constraints.max_speed", &S::max_speed, 1.0, 80.0, 0.5, "m/s", "Kinematic limit on speed"},
       {"constraints.max_accel", &S::max_accel, 0.5, 20.0, 0.5, "m/s^2", "Kinematic limit on |acceleration| along the path"},
       {"constraints.max_curvature", &S::max_curvature, 0.01, 2.0, 0.01, "1/m", "Kinematic limit on |curvature|"},
+      {"constraints.reverse_distance", &S::reverse_distance, 0.0, 20.0, 0.5, "m", "Backing up at most this far over the horizon is driving, not reverse (0: any reversing is rejected)"},
   };
 }
 }  // namespace
@@ -336,6 +337,7 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
   const FrenetLimits limits{cs.max_speed * cs.max_speed, std::numeric_limits<double>::infinity(),
                             cs.max_curvature * cs.max_curvature};
   double speed_before = ctx.start_speed, speed_prev = ctx.start_speed, t_before = 0.0;
+  double backed = 0.0;  // distance driven backwards so far
   const double max_accel = cs.max_accel;
   auto accel_fails = [&](double speed_after, double t_after) {
     return std::abs(speed_after - speed_before) > max_accel * (t_after - t_before);
@@ -356,12 +358,15 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
     if (k > 0 && kinematic != FrenetLimits::Singular && accel_fails(speed, ps.times[k]))
       return reject(RejectReason::Acceleration, k - 1);
     if (cs.environment) {
-      if (ctx.check_surface && !ctx.map.on_road_surface(p)) return reject(RejectReason::OffRoad, k);
+      if (ctx.check_surface && off_mapped_road(ctx.map, p)) return reject(RejectReason::OffRoad, k);
       for (const ObstacleBox& box : ctx.obstacles)
         if (box.contains(p)) return reject(RejectReason::Obstacle, k);
     }
     if (singular) return reject(RejectReason::Singular, k);
-    if (ps.s_d[ik] < -kReverseSpeed) return reject(RejectReason::Reverse, k);
+    if (ps.s_d[ik] < -kReverseSpeed) {
+      backed += -ps.s_d[ik] * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
+      if (backed > cs.reverse_distance) return reject(RejectReason::Reverse, k);
+    }
     switch (kinematic) {
       case FrenetLimits::Pass: break;
       case FrenetLimits::Singular: return reject(RejectReason::Singular, k);

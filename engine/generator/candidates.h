@@ -62,6 +62,11 @@ struct ConstraintSettings {
   double max_speed = 33.33;
   double max_accel = 8.0;
   double max_curvature = 0.33;
+  // Backing up this far (faster than kReverseSpeed, summed over the horizon) is still
+  // driving: cars pull back from a stop line or out of a gap by a metre or two at walking
+  // pace (two in the AV2 sensor logs back up 1.3-1.5 m). Farther is a reversing manoeuvre,
+  // which PRIME's forward profiles do not sample.
+  double reverse_distance = 2.0;
 
   static std::vector<ParamSpec> param_specs();
   static ConstraintSettings from(const ParamSet& params);
@@ -75,7 +80,8 @@ constexpr std::array<RejectReason, 7> kRejectReasons = {
     RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
     RejectReason::Speed,   RejectReason::Acceleration, RejectReason::Curvature};
 const char* to_string(RejectReason r);
-// Backwards faster than this (m/s along the path, or against the heading) is reverse driving:
+// Backwards faster than this (m/s along the path, or against the heading) is reverse driving
+// (beyond ConstraintSettings::reverse_distance it is rejected):
 // above what the smoothed velocity of a recorded car at standstill shows from position noise
 // alone (up to ~0.15 m/s with the default filter, so the truth audit does not call a queued
 // car reversing), below any real reversing manoeuvre (1 m/s and more). The sampled profiles

@@ -2,6 +2,7 @@
 // The pieces of step 4 (constraint checks) that both the candidate filter and the truth
 // audit use, so that a candidate and the recorded future are judged by the same rules.
 #include "geometry/polyline.h"
+#include "map/lane_map.h"
 #include "scene/samples.h"
 #include "scene/scene.h"
 
@@ -22,6 +23,16 @@ struct ObstacleBox {
     return std::abs(along) <= half_length && std::abs(across) <= half_width;
   }
 };
+
+// Whether the map shows p off the road: inside the map's extent (the bounding box of its
+// lanes and drivable areas) and not on its road surface. Beyond the extent the map says
+// nothing: a map cut out around a recording ends where its cars drive on, so there a
+// position is unknown, not off-road.
+inline bool off_mapped_road(const LaneMap& map, const Vec2& p) {
+  if (map.on_road_surface(p)) return false;
+  const Bounds b = map.bounds();
+  return p.x() >= b.min.x() && p.y() >= b.min.y() && p.x() <= b.max.x() && p.y() <= b.max.y();
+}
 
 // Static agents of the scene at t0 (and, if the settings say so, vehicles that stood still
 // over the whole history), never the target itself.

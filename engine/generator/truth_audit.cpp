@@ -41,7 +41,7 @@ TruthAudit audit_truth(const Scene& scene, const PredictionSample& sample, const
     for (std::size_t m = 1; m <= n; ++m) {
       // The recorded position, not the smoothed one: where the car really was.
       const Vec2& p = target->position[sample.t0 + m];
-      if (check_surface && !scene.map->on_road_surface(p)) note(RejectReason::OffRoad, m - 1, 1.0, 0.0);
+      if (check_surface && off_mapped_road(*scene.map, p)) note(RejectReason::OffRoad, m - 1, 1.0, 0.0);
       for (const ObstacleBox& box : obstacles)
         if (box.contains(p)) note(RejectReason::Obstacle, m - 1, 1.0, 0.0);
     }
@@ -49,16 +49,21 @@ TruthAudit audit_truth(const Scene& scene, const PredictionSample& sample, const
   const Vec2 forward0 = target->has_heading && target->valid[sample.t0]
                             ? Vec2(std::cos(target->heading[sample.t0]), std::sin(target->heading[sample.t0]))
                             : Vec2::Zero();
+  double backed = 0.0;  // distance driven backwards faster than kReverseSpeed, as for candidates
   for (std::size_t m = 1; m <= n; ++m) {
     const Vec2& v = smooth.velocity[at(m)];
     const double speed = v.norm();
     // Reverse: against the recorded heading where the source has one.
+    double along = 0.0;
     if (target->has_heading) {
       const double h = target->heading[sample.t0 + m];
-      const double along = v.dot(Vec2(std::cos(h), std::sin(h)));
-      if (along < -kReverseSpeed) note(RejectReason::Reverse, m - 1, -along, kReverseSpeed);
-    } else if (forward0.squaredNorm() > 0 && v.dot(forward0) < -kReverseSpeed) {
-      note(RejectReason::Reverse, m - 1, -v.dot(forward0), kReverseSpeed);
+      along = v.dot(Vec2(std::cos(h), std::sin(h)));
+    } else if (forward0.squaredNorm() > 0) {
+      along = v.dot(forward0);
+    }
+    if (along < -kReverseSpeed) {
+      backed += -along * dt;
+      if (backed > cs.reverse_distance) note(RejectReason::Reverse, m - 1, backed, cs.reverse_distance);
     }
     if (speed > cs.max_speed) note(RejectReason::Speed, m - 1, speed, cs.max_speed);
     // Acceleration along the direction of travel, central differences of the smoothed speed.

@@ -103,12 +103,46 @@ TEST(TruthAudit, TooFastAndOffTheRoadAreNamed) {
   ASSERT_NE(a.find(RejectReason::Speed), nullptr);
   EXPECT_NEAR(a.find(RejectReason::Speed)->worst, 12.0, 0.2);
   EXPECT_EQ(a.find(RejectReason::OffRoad), nullptr);
-  // Leaves the road surface (|y| > 30) in its future.
-  Scene off = scene_on_path(straight_map(), straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
+  // Leaves the road surface (|y| > 30) in its future, for the field between this road and a
+  // parallel one at y = 60 .. 70: inside the map, off its roads.
+  const auto two_roads = std::make_shared<const LaneMap>(
+      std::vector<LaneSegment>{lane_along(1, straight_line({-50, 0}, {250, 0}))},
+      std::vector<DrivableArea>{{1, {{-60, -30}, {260, -30}, {260, 30}, {-60, 30}}}, {2, {{-60, 60}, {260, 60}, {260, 70}, {-60, 70}}}});
+  Scene off = scene_on_path(two_roads, straight_line({-50, 0}, {250, 0}), 12.0, 60.0);
   for (std::size_t k = 40; k < 50; ++k) off.tracks[0].position[k].y() += 40.0;
   const TruthAudit b = audit_truth(off, sample_at_19(), defaults());
   ASSERT_NE(b.find(RejectReason::OffRoad), nullptr);
   EXPECT_EQ(b.find(RejectReason::OffRoad)->step, 40 - 20);
+  // The same move beyond the map's extent (nothing mapped past y = 30) is unknown, not
+  // off-road: a map cut out around a recording ends where its cars drive on.
+  off.map = straight_map();
+  EXPECT_EQ(audit_truth(off, sample_at_19(), defaults()).find(RejectReason::OffRoad), nullptr);
+}
+
+TEST(TruthAudit, BackingUpAMetreOrTwoIsDrivingFartherIsReverse) {
+  // At 2 m/s along +x until t0, then stopping and backing up at 1 m/s for `back_s` seconds.
+  auto backing = [](double back_s) {
+    double x = 20.0;
+    return testing::scene_with_target(straight_map(), [&, back_s](std::size_t k) {
+      double v = 2.0;
+      if (k > 19) v = k <= 25 ? 0.0 : (0.1 * static_cast<double>(k - 25) <= back_s ? -1.0 : 0.0);
+      if (k > 0) x += 0.1 * v;
+      return testing::TargetStep{Vec2(x, 0.0), 0.0, Vec2(v, 0.0)};
+    });
+  };
+  const GeneratorSettings s = defaults();
+  ASSERT_EQ(s.constraints.reverse_distance, 2.0);
+  const TruthAudit short_back = audit_truth(backing(1.2), sample_at_19(), s);
+  ASSERT_TRUE(short_back.available);
+  EXPECT_EQ(short_back.find(RejectReason::Reverse), nullptr);
+  const TruthAudit long_back = audit_truth(backing(2.4), sample_at_19(), s);
+  ASSERT_NE(long_back.find(RejectReason::Reverse), nullptr);
+  EXPECT_GT(long_back.find(RejectReason::Reverse)->worst, s.constraints.reverse_distance);
+  EXPECT_EQ(long_back.find(RejectReason::Reverse)->limit, s.constraints.reverse_distance);
+  // With no allowance, the short one is reverse too.
+  GeneratorSettings strict = s;
+  strict.constraints.reverse_distance = 0.0;
+  EXPECT_NE(audit_truth(backing(1.2), sample_at_19(), strict).find(RejectReason::Reverse), nullptr);
 }
 
 TEST(TruthAudit, NoRecordedFutureMeansNotAvailable) {
