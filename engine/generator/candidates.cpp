@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 namespace prime {
 
@@ -80,14 +79,6 @@ bool CandidateSet::uses_state_fallback() const {
 
 std::size_t CandidateSet::reachable_paths() const {
   return static_cast<std::size_t>(std::count_if(paths.begin(), paths.end(), [](const PathSummary& p) { return p.reachable(); }));
-}
-
-double step_acceleration(const Candidate& c, std::size_t k, double speed_at_t0) {
-  const CandidateStates& st = c.states;
-  const std::size_t after = std::min(k + 1, st.size() - 1);
-  const double v_before = k == 0 ? speed_at_t0 : st[k - 1].speed;
-  const double t_before = k == 0 ? 0.0 : st[k - 1].t;
-  return (st[after].speed - v_before) / (st[after].t - t_before);
 }
 
 bool is_environmental(RejectReason r) { return r == RejectReason::OffRoad || r == RejectReason::Obstacle; }
@@ -314,7 +305,6 @@ struct SampleContext {
   const LaneMap& map;
   double horizon = 3.0;
   bool check_surface = true;
-  double start_speed = 0.0;  // of the target at t0, as estimated
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
@@ -328,20 +318,8 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
     c.reason = r;
     c.reject_step = static_cast<int>(k);
   };
-  // Acceleration is measured as the truth audit measures it: the change of speed between the
-  // neighbouring steps (central differences; t0 is the estimated state, the last step looks
-  // back). The instantaneous value also carries d(kappa_r)/ds of the reference, which a
-  // spline through joined centerlines has piecewise constant, jumping at every knot: at 15
-  // m/s and 3 m off the centre that alone reads 10 m/s^2 for a tenth of a second, a jolt no
-  // driver feels nor any recorded track shows.
-  const FrenetLimits limits{cs.max_speed * cs.max_speed, std::numeric_limits<double>::infinity(),
-                            cs.max_curvature * cs.max_curvature};
-  double speed_before = ctx.start_speed, speed_prev = ctx.start_speed, t_before = 0.0;
+  const FrenetLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
   double backed = 0.0;  // distance driven backwards so far
-  const double max_accel = cs.max_accel;
-  auto accel_fails = [&](double speed_after, double t_after) {
-    return std::abs(speed_after - speed_before) > max_accel * (t_after - t_before);
-  };
   for (std::size_t k = 0; k < ps.steps; ++k) {
     const std::size_t ik = i * ps.steps + k;
     const ReferencePoint& r = ps.ref[ik];
@@ -350,13 +328,6 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
     // As the states are made (frenet_to_cartesian_arc; a singular one keeps the reference's).
     const bool singular = !(1.0 - r.kappa * d > 1e-6);
     const Vec2 p = singular ? r.position : Vec2(r.position + d * Vec2(-r.sin_heading, r.cos_heading));
-    double speed_sq = 0.0;
-    const FrenetLimits::Result kinematic =
-        singular ? FrenetLimits::Singular : limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed, &speed_sq);
-    const double speed = std::sqrt(speed_sq);
-    // Step k - 1's acceleration needs step k's speed: it comes first, as the earlier step.
-    if (k > 0 && kinematic != FrenetLimits::Singular && accel_fails(speed, ps.times[k]))
-      return reject(RejectReason::Acceleration, k - 1);
     if (cs.environment) {
       if (ctx.check_surface && off_mapped_road(ctx.map, p)) return reject(RejectReason::OffRoad, k);
       for (const ObstacleBox& box : ctx.obstacles)
@@ -367,22 +338,13 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       backed += -ps.s_d[ik] * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
       if (backed > cs.reverse_distance) return reject(RejectReason::Reverse, k);
     }
-    switch (kinematic) {
+    switch (limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed)) {
       case FrenetLimits::Pass: break;
       case FrenetLimits::Singular: return reject(RejectReason::Singular, k);
       case FrenetLimits::Speed: return reject(RejectReason::Speed, k);
       case FrenetLimits::Accel: return reject(RejectReason::Acceleration, k);
       case FrenetLimits::Curvature: return reject(RejectReason::Curvature, k);
     }
-    speed_before = speed_prev;
-    t_before = k > 0 ? ps.times[k - 1] : 0.0;
-    speed_prev = speed;
-  }
-  // The last step, from the step before it.
-  if (ps.steps > 0) {
-    t_before = ps.steps > 1 ? ps.times[ps.steps - 2] : 0.0;
-    if (std::abs(speed_prev - speed_before) > max_accel * (ps.times[ps.steps - 1] - t_before))
-      return reject(RejectReason::Acceleration, ps.steps - 1);
   }
   if (ps.path_checked[i]) {
     // The path of a d(s) profile between the steps: kappa * hyp = d'' (1 - kappa_r d) /
@@ -587,7 +549,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, out.state.speed, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);

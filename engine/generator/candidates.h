@@ -228,12 +228,6 @@ struct CandidateSet {
   bool uses_state_fallback() const;
 };
 
-// A candidate's acceleration at step k (index into states) as the checks measure it, and as
-// the truth audit measures the recorded future's: the change of speed between the steps
-// either side (t0, at `speed_at_t0`, before the first), over the time between them; the
-// last step looks back one step.
-double step_acceleration(const Candidate& c, std::size_t k, double speed_at_t0);
-
 // Runs the whole generator G for one sample. Never throws for bad scene data: a target
 // that cannot be estimated or placed on the map gives an empty set with `failure` set.
 CandidateSet generate_candidates(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings);

@@ -83,16 +83,13 @@ struct FrenetLimits {
 
   enum Result { Pass, Singular, Speed, Accel, Curvature };
   // `stopped_speed` >= 0 replaces the speed where s_d vanishes (a stopped car sliding sideways).
-  // `speed_sq_out`, where given, gets the squared speed (the checks that pass it measure
-  // acceleration themselves, from the speeds of neighbouring steps, and leave accel2 infinite).
   Result check(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp, double dpp,
-               double stopped_speed, double* speed_sq_out = nullptr) const {
+               double stopped_speed) const {
     const double one_minus = 1.0 - ref.kappa * d;
     if (!(one_minus > 1e-6)) return Singular;
     const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
     const double hyp2 = one_minus * one_minus + dp * dp;
     const double speed_sq = stopped_speed >= 0.0 ? stopped_speed * stopped_speed : s_d * s_d * hyp2;
-    if (speed_sq_out) *speed_sq_out = speed_sq;
     if (speed_sq > speed2) return Speed;
     const double delta_prime = (dpp * one_minus + kappa_r_d_prime * dp) / hyp2;
     // accel * (1 - kappa_r d) / hyp

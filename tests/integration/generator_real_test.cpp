@@ -82,10 +82,9 @@ TEST(GeneratorRealData, CandidateSetsCoverTheGroundTruth) {
       misses += !best || best->miss;
       // Every feasible candidate really satisfies the kinematic limits.
       for (const auto& c : set.feasible)
-        for (std::size_t k = 0; k < c.states.size(); ++k) {
-          const TrajectoryState& st = c.states[k];
+        for (const auto& st : c.states) {
           ASSERT_LE(st.speed, settings.constraints.max_speed);
-          ASSERT_LE(std::abs(step_acceleration(c, k, set.state.speed)), settings.constraints.max_accel + 1e-9);
+          ASSERT_LE(std::abs(st.accel), settings.constraints.max_accel);
           ASSERT_LE(std::abs(st.kappa), settings.constraints.max_curvature);
         }
       // ... and the benchmark's cubic-spline audit, on the positions it will be scored at.

@@ -37,8 +37,7 @@ TEST(Candidates, SampleGridIsSpeedsTimesOffsetsPerPath) {
   for (const Candidate& k : set.rejected) {
     ASSERT_GE(k.reject_step, 0);
     const TrajectoryState& st = k.states[static_cast<std::size_t>(k.reject_step)];
-    if (k.reason == RejectReason::Acceleration)
-      EXPECT_GT(std::abs(step_acceleration(k, static_cast<std::size_t>(k.reject_step), set.state.speed)), 8.0);
+    if (k.reason == RejectReason::Acceleration) EXPECT_GT(std::abs(st.accel), 8.0);
     else if (k.reason == RejectReason::Curvature) EXPECT_GT(std::abs(st.kappa), 0.33);
     else ADD_FAILURE() << "unexpected reason " << to_string(k.reason);
   }
@@ -106,9 +105,8 @@ TEST(Candidates, VerdictsAgreeWithTheStatesMadeOnFirstRead) {
     ASSERT_FALSE(set.feasible.empty()) << set.failure;
     ASSERT_FALSE(set.rejected.empty());
     const ConstraintSettings& cs = settings.constraints;
-    auto within = [&](const Candidate& c, std::size_t k) {
-      const TrajectoryState& st = c.states[k];
-      return st.speed <= cs.max_speed + 1e-9 && std::abs(step_acceleration(c, k, set.state.speed)) <= cs.max_accel + 1e-9 &&
+    auto within = [&](const TrajectoryState& st) {
+      return st.speed <= cs.max_speed + 1e-9 && std::abs(st.accel) <= cs.max_accel + 1e-9 &&
              std::abs(st.kappa) <= cs.max_curvature + 1e-9;
     };
     auto audit = [&](const Candidate& c) {
@@ -118,17 +116,15 @@ TEST(Candidates, VerdictsAgreeWithTheStatesMadeOnFirstRead) {
     };
     for (const Candidate& c : set.feasible) {
       ASSERT_EQ(c.states.size(), 30u);
-      for (std::size_t k = 0; k < c.states.size(); ++k)
-        ASSERT_TRUE(within(c, k)) << "t=" << c.states[k].t << " v=" << c.states[k].speed << " a=" << step_acceleration(c, k, set.state.speed);
+      for (const auto& st : c.states) ASSERT_TRUE(within(st)) << "t=" << st.t << " v=" << st.speed << " a=" << st.accel;
       EXPECT_LE(audit(c), cs.max_curvature + 1e-9);
     }
     for (const Candidate& c : set.rejected) {
       ASSERT_GE(c.reject_step, 0);
       bool earlier_ok = true;
-      for (int k = 0; k < c.reject_step; ++k) earlier_ok = earlier_ok && within(c, static_cast<std::size_t>(k));
+      for (int k = 0; k < c.reject_step; ++k) earlier_ok = earlier_ok && within(c.states[static_cast<std::size_t>(k)]);
       EXPECT_TRUE(earlier_ok) << "a step before the reported one already breaks a limit";
-      bool every_step_ok = true;
-      for (std::size_t k = 0; k < c.states.size(); ++k) every_step_ok = every_step_ok && within(c, k);
+      const bool every_step_ok = std::all_of(c.states.begin(), c.states.end(), within);
       if (every_step_ok) {
         // Only the spline of the whole trajectory can have rejected it.
         ASSERT_EQ(c.reason, RejectReason::Curvature);
@@ -179,7 +175,7 @@ TEST(Candidates, HardBrakeIsRejectedForAcceleration) {
   ASSERT_NE(stop, nullptr);
   EXPECT_EQ(stop->reason, RejectReason::Acceleration);
   EXPECT_GE(stop->reject_step, 0);
-  EXPECT_GT(std::abs(step_acceleration(*stop, static_cast<std::size_t>(stop->reject_step), set.state.speed)), 8.0);
+  EXPECT_GT(std::abs(stop->states[static_cast<std::size_t>(stop->reject_step)].accel), 8.0);
   // Gentle ones stay.
   EXPECT_FALSE(set.feasible.empty());
 }
@@ -266,38 +262,6 @@ TEST(Candidates, BadTargetsGiveAReasonNotACrash) {
     s.target_id = "ghost";
     EXPECT_NE(generate_candidates(scene, s, settings).failure.find("no track ghost"), std::string::npos);
   }
-}
-
-// A lane straight along y = 0 for 40 m, then bending left on a circle of radius 20 m: at
-// the joint the curvature steps from 0 to 0.05 1/m, and the reference's smoothing turns that
-// into a ramp whose derivative the spline holds piecewise constant.
-TEST(Candidates, AccelerationIsTheChangeOfSpeedBetweenStepsNotAJoltOfTheReference) {
-  Polyline lane = straight_line({-40, -20}, {0, -20});
-  for (const Vec2& p : arc(20.0, -std::numbers::pi / 2, 0.0)) lane.push_back(p);
-  lane.erase(lane.begin() + static_cast<std::ptrdiff_t>(lane.size() - arc(20.0, -std::numbers::pi / 2, 0.0).size()));
-  auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, lane, 3.0)}, std::vector<DrivableArea>{});
-  const Scene scene = scene_on_path(map, lane, 14.0, 25.0);
-  GeneratorSettings settings = defaults();
-  settings.constraints.environment = false;
-  settings.sampling.state_fallback = false;
-  const CandidateSet set = generate_candidates(scene, sample_at_19(), settings);
-  ASSERT_FALSE(set.feasible.empty()) << set.failure;
-  // A candidate is rejected for acceleration exactly where, at its reported step, the
-  // measured acceleration breaks the limit, and never where every step's is within it.
-  const double limit = settings.constraints.max_accel;
-  std::size_t jolts_kept = 0;
-  for (const Candidate& c : set.feasible)
-    for (std::size_t k = 0; k < c.states.size(); ++k) {
-      ASSERT_LE(std::abs(step_acceleration(c, k, set.state.speed)), limit + 1e-9);
-      jolts_kept += std::abs(c.states[k].accel) > limit;
-    }
-  for (const Candidate& c : set.rejected)
-    if (c.reason == RejectReason::Acceleration)
-      EXPECT_GT(std::abs(step_acceleration(c, static_cast<std::size_t>(c.reject_step), set.state.speed)), limit);
-  // The instantaneous value, jolted by the reference, is above the limit somewhere on
-  // candidates whose speed never changes that fast.
-  std::printf("[ info ] feasible states whose instantaneous |a| exceeds the limit: %zu\n", jolts_kept);
-  EXPECT_GT(jolts_kept, 0u);
 }
 
 TEST(Coverage, OracleIsTheClosestEndpoint) {
