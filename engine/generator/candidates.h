@@ -28,6 +28,13 @@ struct SamplingSettings {
   // (Werling et al. 2010): a car pulling away or stopping changes lane over the distance it
   // drives, not over the seconds it waits.
   double low_speed = 3.0;
+  // A d(s) profile turns from the target's heading onto its path's over at least the
+  // distance in which that turn stays within this share of constraints.max_curvature (the
+  // rest is left to the path's own bends), however little the profile drives: a car pulling
+  // away at an angle to its lane, or creeping while it waits, is partway through that turn
+  // at the horizon instead of bending at a radius no car can drive (Werling et al. 2010
+  // plan d(s) over a distance, not over the travel of one speed profile).
+  double turn_in_share = 0.5;
   // A target none of whose lane paths gives a feasible candidate (or that has no lane path)
   // gets the fallback reference from its own state (path_search.h).
   bool state_fallback = true;
@@ -55,6 +62,11 @@ struct ConstraintSettings {
   double max_speed = 33.33;
   double max_accel = 8.0;
   double max_curvature = 0.33;
+  // Backing up this far (faster than kReverseSpeed, summed over the horizon) is still
+  // driving: cars pull back from a stop line or out of a gap by a metre or two at walking
+  // pace (two in the AV2 sensor logs back up 1.3-1.5 m). Farther is a reversing manoeuvre,
+  // which PRIME's forward profiles do not sample.
+  double reverse_distance = 2.0;
 
   static std::vector<ParamSpec> param_specs();
   static ConstraintSettings from(const ParamSet& params);
@@ -68,7 +80,8 @@ constexpr std::array<RejectReason, 7> kRejectReasons = {
     RejectReason::OffRoad, RejectReason::Obstacle, RejectReason::Singular, RejectReason::Reverse,
     RejectReason::Speed,   RejectReason::Acceleration, RejectReason::Curvature};
 const char* to_string(RejectReason r);
-// Backwards faster than this (m/s along the path, or against the heading) is reverse driving:
+// Backwards faster than this (m/s along the path, or against the heading) is reverse driving
+// (beyond ConstraintSettings::reverse_distance it is rejected):
 // above what the smoothed velocity of a recorded car at standstill shows from position noise
 // alone (up to ~0.15 m/s with the default filter, so the truth audit does not call a queued
 // car reversing), below any real reversing manoeuvre (1 m/s and more). The sampled profiles
