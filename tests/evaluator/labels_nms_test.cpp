@@ -10,6 +10,21 @@
 namespace prime {
 namespace {
 
+// 1 to max_count endpoints uniform in a square of random side (1 to max_side m), each with
+// a score uniform in [0, 1).
+std::pair<std::vector<Vec2>, std::vector<double>> random_endpoints(std::mt19937_64& rng, std::size_t max_count,
+                                                                  int max_side) {
+  const std::size_t n = 1 + rng() % max_count;
+  const double side = 1.0 + static_cast<double>(rng() % static_cast<std::uint64_t>(max_side));
+  std::vector<Vec2> ends(n);
+  std::vector<double> scores(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ends[i] = {std::uniform_real_distribution<double>(0, side)(rng), std::uniform_real_distribution<double>(0, side)(rng)};
+    scores[i] = std::uniform_real_distribution<double>(0, 1)(rng);
+  }
+  return {ends, scores};
+}
+
 TEST(EvaluatorLabels, GroundTruthNearestCandidateHasTheLargestLabel) {
   const auto examples = testing::examples_for(ModelSettings{});
   ASSERT_FALSE(examples.empty());
@@ -38,14 +53,8 @@ TEST(EvaluatorLabels, SubsamplingKeepsTheNearestCandidates) {
 TEST(EvaluatorNms, EndpointsStayApartUnlessFewerThanKRemain) {
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 200; ++trial) {
-    const std::size_t n = 1 + rng() % 60;
-    const double spread = 1.0 + static_cast<double>(rng() % 20);
-    std::vector<Vec2> ends(n);
-    std::vector<double> scores(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      ends[i] = {std::uniform_real_distribution<double>(0, spread)(rng), std::uniform_real_distribution<double>(0, spread)(rng)};
-      scores[i] = std::uniform_real_distribution<double>(0, 1)(rng);
-    }
+    const auto [ends, scores] = random_endpoints(rng, 60, 20);
+    const std::size_t n = ends.size();
     const double threshold = 2.0;
     const auto kept = greedy_nms(ends, scores, 6, threshold);
     ASSERT_EQ(kept.size(), std::min<std::size_t>(6, n));
@@ -146,16 +155,9 @@ TEST(EvaluatorMassCover, PicksTheDensestNeighbourhoodNotThePeakScore) {
 TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 200; ++trial) {
-    const std::size_t n = 1 + rng() % 80;
-    const double spread = 1.0 + static_cast<double>(rng() % 25);
-    std::vector<Vec2> ends(n);
-    std::vector<double> scores(n);
-    double total = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      ends[i] = {std::uniform_real_distribution<double>(0, spread)(rng), std::uniform_real_distribution<double>(0, spread)(rng)};
-      scores[i] = std::uniform_real_distribution<double>(0, 1)(rng);
-      total += scores[i];
-    }
+    auto [ends, scores] = random_endpoints(rng, 80, 25);
+    const std::size_t n = ends.size();
+    const double total = std::accumulate(scores.begin(), scores.end(), 0.0);
     for (double& x : scores) x /= total;
     const double radius = 2.0;
     const ModeChoice c = greedy_mass_cover(ends, scores, 6, radius);
@@ -165,7 +167,9 @@ TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
     double covered_mass = 0.0;
     for (std::size_t p = 0; p < c.picked.size(); ++p) {
       EXPECT_EQ(std::count(c.picked.begin(), c.picked.end(), c.picked[p]), 1);
-      if (p > 0) EXPECT_LE(c.mass[p], c.mass[p - 1] + 1e-12);
+      if (p > 0) {
+        EXPECT_LE(c.mass[p], c.mass[p - 1] + 1e-12);
+      }
       double fresh = 0.0;
       for (std::size_t j = 0; j < n; ++j)
         if (!covered[j] && (ends[j] - ends[c.picked[p]]).norm() <= radius) fresh += scores[j], covered[j] = true;
@@ -175,7 +179,9 @@ TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
     EXPECT_LE(covered_mass, 1.0 + 1e-9);
     for (std::size_t p = 0; p < c.picked.size(); ++p)
       for (std::size_t q = p + 1; q < c.picked.size(); ++q)
-        if (c.mass[q] > 0.0) EXPECT_GE((ends[c.picked[p]] - ends[c.picked[q]]).norm(), radius);
+        if (c.mass[q] > 0.0) {
+          EXPECT_GE((ends[c.picked[p]] - ends[c.picked[q]]).norm(), radius);
+        }
     // Greedy: no candidate's neighbourhood held more uncovered mass than the first pick's.
     for (std::size_t i = 0; i < n; ++i) {
       double mass = 0.0;
