@@ -120,18 +120,27 @@ void read_sample_fields(const json& body, std::string& scene, std::optional<std:
 
 }  // namespace
 
-PredictRequest parse_predict_request(const std::string& body_text, const ParamSet& defaults) {
+json parse_body_object(const std::string& body_text, const std::vector<std::string>& known, const std::string& shape,
+                       bool empty_is_object) {
   json body;
   try {
-    body = json::parse(body_text);
+    body = empty_is_object && body_text.empty() ? json::object() : json::parse(body_text);
   } catch (const json::parse_error& e) {
     throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
   }
-  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object", "body");
-  static const std::vector<std::string> known = {"scene", "target", "t0", "params", "k", "states", "encoding", "state_fields", "score"};
+  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object" + (shape.empty() ? "" : " " + shape), "body");
   for (const auto& [key, value] : body.items())
-    if (std::find(known.begin(), known.end(), key) == known.end())
-      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, k, states, encoding, state_fields, score)", key);
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string names;
+      for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
+      throw ApiError(400, "unknown field '" + key + "' (known: " + names + ")", key);
+    }
+  return body;
+}
+
+PredictRequest parse_predict_request(const std::string& body_text, const ParamSet& defaults) {
+  const json body = parse_body_object(
+      body_text, {"scene", "target", "t0", "params", "k", "states", "encoding", "state_fields", "score"});
   PredictRequest request{"", std::nullopt, std::nullopt, defaults, StateDetailRequest::All, StateEncoding::Float32, {}, true, ""};
   read_sample_fields(body, request.scene, request.target, request.t0);
   read_params_object(body, request.params);

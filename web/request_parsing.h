@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace prime::web {
 
@@ -24,6 +25,11 @@ void set_param(ParamSet& params, const std::string& name, double value, const st
 // Tunables given in a query: "param=name%3Dvalue" (as `prime render --param`) or
 // "p.name=value" (as the page's URL hash).
 void apply_query_params(const QueryParams& query, ParamSet& params);
+// A request body as a JSON object whose every field is one of `known` (ApiError 400 naming
+// the body or the field otherwise). `shape` ends the not-an-object message (e.g. "{scene,
+// t0?}"); with empty_is_object an empty body reads as {}.
+nlohmann::json parse_body_object(const std::string& body_text, const std::vector<std::string>& known,
+                                 const std::string& shape = "", bool empty_is_object = false);
 // body.params, when there: {name: number or boolean}, each a declared tunable.
 void read_params_object(const nlohmann::json& body, ParamSet& out);
 // "av1", "av2"... applied as the pipeline applies a benchmark setting.

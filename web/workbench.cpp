@@ -262,16 +262,8 @@ json Workbench::methods() const {
 }
 
 Workbench::ForecastRequest Workbench::parse_forecast(const std::string& body_text) const {
-  json body;
-  try {
-    body = json::parse(body_text);
-  } catch (const json::parse_error& e) {
-    throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
-  }
-  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object {scene, target?, t0?, params?, methods?}", "body");
-  for (const auto& [key, value] : body.items())
-    if (key != "scene" && key != "target" && key != "t0" && key != "params" && key != "methods")
-      throw ApiError(400, "unknown field '" + key + "' (known: scene, target, t0, params, methods)", key);
+  json body = parse_body_object(body_text, {"scene", "target", "t0", "params", "methods"},
+                                "{scene, target?, t0?, params?, methods?}");
   std::vector<std::string> methods;
   if (body.contains("methods")) {
     const json& m = body["methods"];
@@ -622,16 +614,8 @@ std::shared_ptr<const Payload> Workbench::figure(const FigureRequest& request, s
 }
 
 json Workbench::start_failures(const std::string& body_text, const SubmitTask& submit) {
-  json body;
-  try {
-    body = body_text.empty() ? json::object() : json::parse(body_text);
-  } catch (const json::parse_error& e) {
-    throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
-  }
-  if (!body.is_object()) throw ApiError(400, "the body must be a JSON object {metric, threshold, params}", "body");
-  for (const auto& [key, value] : body.items())
-    if (key != "metric" && key != "threshold" && key != "params")
-      throw ApiError(400, "unknown field '" + key + "' (known: metric, threshold, params)", key);
+  const json body =
+      parse_body_object(body_text, {"metric", "threshold", "params"}, "{metric, threshold, params}", true);
   FailureJobRequest request{nullptr, 2.0, impl_->defaults, ""};
   if (body.contains("metric") && !body["metric"].is_string()) throw ApiError(400, "metric must be a string", "metric");
   try {
