@@ -586,10 +586,11 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
               << grid_history << " + " << grid_future << " (the setting's grid)\n";
   Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
 
-  // --init-from: fine-tune another model's weights (same architecture, any setting). The
-  // network reads sequences of any length, so a model of a short horizon is a start for a
-  // longer one where that horizon has few samples.
-  Evaluator model = run.init_from ? Evaluator::load(*run.init_from, settings.model)
+  // --init-from: fine-tune another model's weights (same architecture, or one that adds
+  // zero-started parts such as model.candidate_summary; any setting). The network reads
+  // sequences of any length, so a model of a short horizon is a start for a longer one where
+  // that horizon has few samples.
+  Evaluator model = run.init_from ? Evaluator::load_extended(*run.init_from, settings.model)
                                   : Evaluator(settings.model, settings.train.seed);
   const ModelSetting init_setting = model.trained_setting();
   model.set_trained_setting(ModelSetting::requested(run.params));
@@ -810,7 +811,8 @@ std::vector<CommandSpec> train_commands() {
                              "another rank with the same key skips the generator"),
                         text("init-from", "MODEL",
                              "start from this PRIME model's weights instead of a fresh initialisation (fine-tuning; same "
-                             "model.* architecture, any setting: e.g. an av1 model as the start of an av2 one); the log "
+                             "model.* architecture, or one adding the zero-started model.candidate_summary; any setting: e.g. an av1 "
+                             "model as the start of an av2 one); the log "
                              "records it; a --resume checkpoint takes precedence"),
                         flag("quiet", "no progress bar")}),
            train}};

@@ -45,6 +45,12 @@ class Evaluator {
   static Evaluator load(const std::string& path);
   // As load, but also throws ModelFileError naming each tunable that differs from expected.
   static Evaluator load(const std::string& path, const ModelSettings& expected);
+  // A start for fine-tuning towards the architecture `expected`: the file's weights where
+  // it has the same architecture; where it differs only by parts that start at zero and so
+  // leave its scores unchanged (model.candidate_summary off in the file, on in expected),
+  // those parts are added at zero and every other weight is the file's. Any other
+  // difference throws as load(path, expected) does.
+  static Evaluator load_extended(const std::string& path, const ModelSettings& expected);
   // notes_json: a JSON object stored in the header (training command, data counts...).
   void save(const std::string& path, const std::string& notes_json = "{}") const;
   // The header's notes of a loaded model ("{}" for a fresh one).

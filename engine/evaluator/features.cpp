@@ -166,6 +166,35 @@ SampleFeatures build_features(const Scene& scene, const PredictionSample& sample
   return f;
 }
 
+std::array<float, kSummaryChannels> candidate_summary(const SampleFeatures& f, std::size_t n) {
+  const std::size_t T = f.history_steps, F = f.future_steps;
+  const double steps = static_cast<double>(F);
+  // The target is agent 0; its (x, y) are the same on every path's copy.
+  Vec2 v0 = Vec2::Zero();
+  const std::size_t span = T > 1 ? std::min<std::size_t>(T - 1, 10) : 0;
+  if (span > 0) {
+    const Vec2 last{f.track(0, 0, T - 1, 0), f.track(0, 0, T - 1, 1)};
+    const Vec2 before{f.track(0, 0, T - 1 - span, 0), f.track(0, 0, T - 1 - span, 1)};
+    v0 = (last - before) / static_cast<double>(span);
+  }
+  const Vec2 end = f.endpoint(n);
+  const Vec2 first{f.future(n, 0, 0), f.future(n, 0, 1)};
+  const Vec2 before_end = F > 1 ? Vec2{f.future(n, F - 2, 0), f.future(n, F - 2, 1)} : Vec2::Zero();
+  const double start_speed = first.norm(), end_speed = (end - before_end).norm(), current = v0.norm();
+  const Vec2 cv_offset = end - v0 * steps;
+  return {static_cast<float>(end.x()),
+          static_cast<float>(end.y()),
+          f.future(n, F - 1, 2),
+          f.future(n, F - 1, 3),
+          static_cast<float>(start_speed * steps),
+          static_cast<float>(end_speed * steps),
+          static_cast<float>(current * steps),
+          static_cast<float>((end_speed - current) * steps),
+          static_cast<float>(cv_offset.x()),
+          static_cast<float>(cv_offset.y()),
+          static_cast<float>(cv_offset.norm())};
+}
+
 void drop_track_points(SampleFeatures& f, double drop_rate, std::mt19937_64& rng) {
   if (f.num_paths == 0 || drop_rate <= 0.0) return;
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -247,6 +276,7 @@ FeatureBatch collate(const std::vector<const SampleFeatures*>& samples) {
   b.paths.assign(B * J * P * 2, 0.0f);
   b.tracks.assign(B * J * A * T * kTrackChannels, 0.0f);
   b.futures.assign(B * N * F * kFutureChannels, 0.0f);
+  b.summaries.assign(B * N * kSummaryChannels, 0.0f);
   b.candidate_path.assign(B * N, 0);
   b.path_mask.assign(B * J, 0.0f);
   b.agent_mask.assign(B * A, 0.0f);
@@ -265,6 +295,8 @@ FeatureBatch collate(const std::vector<const SampleFeatures*>& samples) {
     for (std::size_t a = 0; a < s.num_agents; ++a) b.agent_mask[i * A + a] = 1.0f;
     std::copy(s.futures.begin(), s.futures.end(), b.futures.begin() + static_cast<long>(i * N * F * kFutureChannels));
     for (std::size_t n = 0; n < s.num_candidates; ++n) {
+      const auto summary = candidate_summary(s, n);
+      std::copy(summary.begin(), summary.end(), b.summaries.begin() + static_cast<long>((i * N + n) * kSummaryChannels));
       b.candidate_path[i * N + n] = s.candidate_path[n];
       b.candidate_mask[i * N + n] = 1.0f;
     }

@@ -8,6 +8,7 @@
 #include "scene/samples.h"
 #include "scene/scene.h"
 
+#include <array>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -18,6 +19,7 @@ namespace prime {
 // Channels of one track step and of one candidate step.
 constexpr std::size_t kTrackChannels = 5;   // x, y, s, d, b (b = 1 where the point is padded)
 constexpr std::size_t kFutureChannels = 4;  // x, y, s, d
+constexpr std::size_t kSummaryChannels = 11;  // see candidate_summary
 
 struct SampleFeatures {
   // The target-centred frame: origin at the target's estimated position at t0, x along
@@ -59,6 +61,16 @@ struct SampleFeatures {
 SampleFeatures build_features(const Scene& scene, const PredictionSample& sample, const CandidateSet& set,
                               const ModelSettings& settings);
 
+// The kinematic summary of candidate n, in metres in the target-centred frame, from the same
+// arrays the encoders read (so augmentation changes it alike): the end point (x, y) and
+// (s, d); the distance per step at the candidate's start (from the origin) and end, and of
+// the target over its last second of history (over what there is of it; unobserved steps
+// hold the nearest observed point, so a gap reads as slower, never as a jump), each times
+// the number of future steps (the distance that speed covers over the horizon); end minus
+// current of those; the end point's offset (x, y) from the constant-velocity end point, and
+// its length. The network's per-step norms remove the scale of its inputs; this carries it.
+std::array<float, kSummaryChannels> candidate_summary(const SampleFeatures& features, std::size_t n);
+
 // For each step, the step whose point fills it: itself where observed, else the nearest
 // observed one (the earlier on ties); -1 where nothing is observed. How every learned
 // model's inputs fill the gaps of a track.
@@ -84,6 +96,7 @@ struct FeatureBatch {
   std::vector<float> paths;                  // [B, J, P, 2]
   std::vector<float> tracks;                 // [B, J, A, T_P, 5]
   std::vector<float> futures;                // [B, N, T_F, 4]
+  std::vector<float> summaries;              // [B, N, kSummaryChannels], candidate_summary
   std::vector<std::int64_t> candidate_path;  // [B, N]
   std::vector<float> path_mask;              // [B, J]
   std::vector<float> agent_mask;             // [B, A]

@@ -18,6 +18,7 @@ std::vector<ParamBinding<ModelSettings>> model_bindings() {
       {"model.waypoint_spacing_m", &S::waypoint_spacing_m, 0.5, 10.0, 0.5, "m", "Distance between path waypoints"},
       {"model.input_scale_m", &S::input_scale_m, 1.0, 100.0, 1.0, "m", "Coordinates are divided by this before the first layer"},
       {"model.step_norm", &S::step_norm, 0, 1, 1, "bool", "GroupNorm per step after the input convolutions (scale-blind at initialisation; off is the experiment of the README ablation)"},
+      {"model.candidate_summary", &S::candidate_summary, 0, 1, 1, "bool", "Kinematic summary per candidate (end point, speeds, offset from constant velocity) beside the learned encoding"},
       {"model.hidden", &S::hidden, 8.0, 512.0, 4.0, "count", "LSTM hidden size and attention width (a multiple of 4 for GroupNorm)"},
       {"model.conv_channels", &S::conv_channels, 4.0, 512.0, 4.0, "count", "Output channels of the temporal Conv1d layers"},
       {"model.mlp_hidden", &S::mlp_hidden, 8.0, 2048.0, 4.0, "count", "Width of the scoring MLP's two hidden layers"},

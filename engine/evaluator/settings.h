@@ -24,6 +24,11 @@ struct ModelSettings {
   // the speed reads the same); switching it off lowered the validation loss but not the
   // miss rate in the README's ablation, so it stays on (as in every model before the switch).
   bool step_norm = true;
+  // A per-candidate kinematic summary (end point, start and end speed against the target's
+  // current speed, offset from the constant-velocity end point) added after the scoring
+  // MLP's first norm: the scale that the per-step norms remove reaches the score this way.
+  // Its projection starts at zero, so a model without it is the same function with it.
+  bool candidate_summary = true;
   // Sizes.
   std::size_t hidden = 128;         // LSTM hidden size and attention width
   std::size_t conv_channels = 64;   // temporal Conv1d output channels

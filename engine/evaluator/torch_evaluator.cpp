@@ -38,7 +38,7 @@ std::string settings_json(const ModelSettings& settings) {
 
 // model.* tunables that model files written before them lack, with the value that matches
 // how those files were trained.
-const std::map<std::string, double> kLegacyModelValues = {{"model.step_norm", 1.0}};
+const std::map<std::string, double> kLegacyModelValues = {{"model.step_norm", 1.0}, {"model.candidate_summary", 0.0}};
 
 ModelSettings settings_from_json(const std::string& text, const std::string& path) {
   const nlohmann::json j = nlohmann::json::parse(text);
@@ -167,6 +167,29 @@ Evaluator Evaluator::load(const std::string& path, const ModelSettings& expected
     throw ModelFileError("model file " + path + " has another architecture: " + why);
   }
   return e;
+}
+
+Evaluator Evaluator::load_extended(const std::string& path, const ModelSettings& expected) {
+  Evaluator file = load(path);
+  ModelSettings adding = file.settings();
+  // The parts that start at zero: switching them on adds parameters and nothing else.
+  if (!adding.candidate_summary && expected.candidate_summary) adding.candidate_summary = true;
+  if (!architecture_differences(adding, expected).empty() || adding.candidate_summary == file.settings().candidate_summary)
+    return load(path, expected);  // the same architecture, or one this cannot extend to (its error)
+  Evaluator extended(expected);  // the added parts are zero (net::initialise)
+  {
+    torch::NoGradGuard no_grad;
+    auto target = extended.impl_->net->named_parameters(true);
+    for (const auto& p : file.impl_->net->named_parameters(true)) {
+      torch::Tensor* into = target.find(p.key());
+      if (!into || into->sizes() != p.value().sizes())
+        throw ModelFileError("model file " + path + " cannot be extended: parameter " + p.key() + " has no counterpart");
+      into->copy_(p.value());
+    }
+  }
+  extended.impl_->notes_json = file.impl_->notes_json;
+  extended.impl_->trained_setting = file.impl_->trained_setting;
+  return extended;
 }
 
 std::vector<std::vector<float>> Evaluator::score_batch(const std::vector<const SampleFeatures*>& samples) const {

@@ -87,6 +87,7 @@ BatchTensors to_tensors(const FeatureBatch& b) {
   t.paths = from_floats(b.paths, {B, J, P, 2});
   t.tracks = from_floats(b.tracks, {B, J, A, T, static_cast<int64_t>(kTrackChannels)});
   t.futures = from_floats(b.futures, {B, N, F, static_cast<int64_t>(kFutureChannels)});
+  t.summaries = from_floats(b.summaries, {B, N, static_cast<int64_t>(kSummaryChannels)});
   t.candidate_path = torch::from_blob(const_cast<std::int64_t*>(b.candidate_path.data()), {B, N}, torch::kInt64).clone();
   t.path_mask = from_floats(b.path_mask, {B, J}).to(torch::kBool);
   t.agent_mask = from_floats(b.agent_mask, {B, A}).to(torch::kBool);
@@ -115,6 +116,7 @@ PrimeNetImpl::PrimeNetImpl(const ModelSettings& s) : settings(s) {
   mlp2 = register_module("mlp2", torch::nn::Linear(M, M));
   mlp2_norm = register_module("mlp2_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(kGroups, M)));
   mlp3 = register_module("mlp3", torch::nn::Linear(M, 1));
+  if (s.candidate_summary) summary = register_module("summary", torch::nn::Linear(static_cast<int64_t>(kSummaryChannels), M));
 }
 
 torch::Tensor PrimeNetImpl::forward(const BatchTensors& in) {
@@ -172,7 +174,10 @@ torch::Tensor PrimeNetImpl::forward(const BatchTensors& in) {
 
   const torch::Tensor index = in.candidate_path.unsqueeze(-1).expand({B, N, H});
   const torch::Tensor u = torch::cat({x_target.gather(1, index), y_target.gather(1, index), z}, 2);
-  auto h = leaky(norm_last(mlp1_norm, mlp1(u)));
+  torch::Tensor h1 = norm_last(mlp1_norm, mlp1(u));
+  // After the norm, so the summary's magnitudes reach the score as they are.
+  if (summary) h1 = h1 + summary(scaled(in.summaries));
+  auto h = leaky(h1);
   h = leaky(norm_last(mlp2_norm, mlp2(h)));
   const torch::Tensor logits = mlp3(h).squeeze(-1).masked_fill(in.candidate_mask.logical_not(), -1e9);
   // Padded candidates end near -1e9 too: exp() of them is exactly 0.
@@ -186,6 +191,10 @@ void initialise(PrimeNet& net, std::uint64_t seed) {
     const std::string& name = item.key();
     torch::Tensor& p = item.value();
     const bool is_norm = name.find("norm.") != std::string::npos || name.find("_norm.") != std::string::npos;
+    if (name.rfind("summary.", 0) == 0) {
+      p.zero_();
+      continue;
+    }
     if (is_norm) {
       p.fill_(name.size() >= 6 && name.compare(name.size() - 6, 6, "weight") == 0 ? 1.0 : 0.0);
       continue;
@@ -233,6 +242,7 @@ double forward_flops(const ModelSettings& s, std::size_t paths, std::size_t agen
   macs += attention(N, J * P);                   // P2F over every path's waypoints, masked
   if (s.use_f2f) macs += attention(N, N);        // F2F
   macs += N * (3.0 * H * M + M * M + M);         // scoring MLP
+  if (s.candidate_summary) macs += N * static_cast<double>(kSummaryChannels) * M;
   return 2.0 * macs;
 }
 

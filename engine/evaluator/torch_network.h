@@ -47,7 +47,7 @@ struct AttentionImpl : torch::nn::Module {
 TORCH_MODULE(Attention);
 
 struct BatchTensors {
-  torch::Tensor paths, tracks, futures, candidate_path, path_mask, agent_mask, candidate_mask;
+  torch::Tensor paths, tracks, futures, summaries, candidate_path, path_mask, agent_mask, candidate_mask;
 };
 BatchTensors to_tensors(const FeatureBatch& batch);
 
@@ -64,11 +64,13 @@ struct PrimeNetImpl : torch::nn::Module {
   Attention p2t{nullptr}, a2a{nullptr}, p2f{nullptr}, f2f{nullptr};
   torch::nn::Linear mlp1{nullptr}, mlp2{nullptr}, mlp3{nullptr};
   torch::nn::GroupNorm mlp1_norm{nullptr}, mlp2_norm{nullptr};
+  torch::nn::Linear summary{nullptr};  // model.candidate_summary: kSummaryChannels -> mlp_hidden
 };
 TORCH_MODULE(PrimeNet);
 
 // Deterministic initialisation from our own generator (torch's global one stays untouched):
-// weights uniform in +-1/sqrt(fan_in), LSTM parameters +-1/sqrt(hidden), norms 1 and 0.
+// weights uniform in +-1/sqrt(fan_in), LSTM parameters +-1/sqrt(hidden), norms 1 and 0, the
+// summary projection 0 (so adding it to a trained network leaves its scores unchanged).
 void initialise(PrimeNet& net, std::uint64_t seed);
 std::size_t parameter_count(const PrimeNet& net);
 

@@ -94,5 +94,64 @@ TEST(EvaluatorFeatures, CollatePadsAndMasks) {
   if (fa.num_agents < batch.num_agents) EXPECT_EQ(batch.agent_mask[fa.num_agents], 0.0f);
 }
 
+// A target observed for 5 steps at 1 m per step along +x, ending at the origin, and two
+// candidates on one path: one keeps that speed, one accelerates.
+SampleFeatures straight_target_with_two_candidates() {
+  SampleFeatures f;
+  f.num_paths = 1;
+  f.num_agents = 1;
+  f.history_steps = 5;
+  f.future_steps = 3;
+  f.num_candidates = 2;
+  f.tracks.assign(f.history_steps * kTrackChannels, 0.0f);
+  for (std::size_t t = 0; t < f.history_steps; ++t) f.track(0, 0, t, 0) = static_cast<float>(t) - 4.0f;
+  f.futures.assign(f.num_candidates * f.future_steps * kFutureChannels, 0.0f);
+  const float steady[] = {1, 2, 3}, faster[] = {1, 3, 6};
+  for (std::size_t t = 0; t < f.future_steps; ++t) {
+    f.future(0, t, 0) = f.future(0, t, 2) = steady[t];
+    f.future(1, t, 0) = f.future(1, t, 2) = faster[t];
+    f.future(1, t, 3) = 0.5f * static_cast<float>(t + 1);
+  }
+  f.candidate_path = {0, 0};
+  f.candidate_index = {0, 1};
+  return f;
+}
+
+TEST(EvaluatorFeatures, CandidateSummaryOfAHandComputedCase) {
+  const SampleFeatures f = straight_target_with_two_candidates();
+  // Constant velocity: every speed covers 3 m over the 3 steps, and the end point is the
+  // constant-velocity one.
+  const std::array<float, kSummaryChannels> steady = {3, 0, 3, 0, 3, 3, 3, 0, 0, 0, 0};
+  EXPECT_EQ(candidate_summary(f, 0), steady);
+  // Accelerating from 1 to 3 m per step: 6 m out, 1.5 m to the side in d; the end speed
+  // covers 9 m over the horizon, 6 more than the current one; 3 m beyond constant velocity.
+  const std::array<float, kSummaryChannels> faster = {6, 0, 6, 1.5f, 3, 9, 3, 6, 3, 0, 3};
+  EXPECT_EQ(candidate_summary(f, 1), faster);
+  // Scaling augmentation scales the summary with the coordinates.
+  SampleFeatures scaled = f;
+  scale_features(scaled, 2.0);
+  const auto doubled = candidate_summary(scaled, 1);
+  for (std::size_t c = 0; c < kSummaryChannels; ++c) EXPECT_FLOAT_EQ(doubled[c], 2.0f * faster[c]) << c;
+}
+
+TEST(EvaluatorFeatures, CollateCarriesEachCandidatesSummaryAndZerosForPadding) {
+  const SampleFeatures two = straight_target_with_two_candidates();
+  const SampleFeatures one = select_candidates(two, {1});
+  const FeatureBatch batch = collate({&one, &two});
+  ASSERT_EQ(batch.summaries.size(), 2 * 2 * kSummaryChannels);
+  const auto row = [&](std::size_t b, std::size_t n) {
+    return std::vector<float>(batch.summaries.begin() + static_cast<long>((b * 2 + n) * kSummaryChannels),
+                              batch.summaries.begin() + static_cast<long>((b * 2 + n + 1) * kSummaryChannels));
+  };
+  const auto expected = [](const SampleFeatures& f, std::size_t n) {
+    const auto s = candidate_summary(f, n);
+    return std::vector<float>(s.begin(), s.end());
+  };
+  EXPECT_EQ(row(0, 0), expected(two, 1));
+  EXPECT_EQ(row(0, 1), std::vector<float>(kSummaryChannels, 0.0f));  // padding
+  EXPECT_EQ(row(1, 0), expected(two, 0));
+  EXPECT_EQ(row(1, 1), expected(two, 1));
+}
+
 }  // namespace
 }  // namespace prime

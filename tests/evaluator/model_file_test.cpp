@@ -57,6 +57,46 @@ TEST(EvaluatorModelFile, AFileWithoutStepNormLoadsWithItOn) {
   EXPECT_LT(Evaluator(without, 21).parameter_count(), model.parameter_count());
 }
 
+// A model trained without the candidate summary is the start of one with it: the summary's
+// projection starts at zero, so the extended model scores exactly as the file does until
+// training moves it. Files written before the tunable existed load with it off.
+TEST(EvaluatorModelFile, AModelWithoutTheSummaryExtendsToOneWithItScoringTheSame) {
+  const auto dir = testing::scratch_dir("evaluator_model_file_summary");
+  ModelSettings without = testing::tiny_model();
+  without.candidate_summary = false;
+  const Evaluator model(without, 21);
+  model.save((dir / "without.pt").string());
+  std::string bytes = testing::read_file(dir / "without.pt");
+  const auto at = bytes.find("\"model.candidate_summary\":");
+  ASSERT_NE(at, std::string::npos);
+  bytes.erase(at, bytes.find(',', at) + 1 - at);
+  testing::write_file(dir / "old.pt", bytes);
+  EXPECT_FALSE(Evaluator::load((dir / "old.pt").string()).settings().candidate_summary);
+
+  ModelSettings with = without;
+  with.candidate_summary = true;
+  EXPECT_NE(message_of([&] { Evaluator::load((dir / "old.pt").string(), with); }).find("model.candidate_summary"),
+            std::string::npos);
+  const Evaluator extended = Evaluator::load_extended((dir / "old.pt").string(), with);
+  EXPECT_TRUE(extended.settings().candidate_summary);
+  EXPECT_EQ(extended.parameter_count(), model.parameter_count() + (kSummaryChannels + 1) * with.mlp_hidden);
+  for (const auto& s : testing::sample_scenes()) {
+    const SampleFeatures f = build_features(s.scene, s.sample, s.set, with);
+    const std::vector<float> a = model.score(f), b = extended.score(f);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-6f + 1e-5f * a[i]) << s.scene.id;
+  }
+  // Nothing else is extended: another size, or taking the summary away, is refused.
+  ModelSettings wider = with;
+  wider.hidden += 4;
+  EXPECT_NE(message_of([&] { Evaluator::load_extended((dir / "old.pt").string(), wider); }).find("model.hidden"),
+            std::string::npos);
+  extended.save((dir / "with.pt").string());
+  EXPECT_NE(message_of([&] { Evaluator::load_extended((dir / "with.pt").string(), without); })
+                .find("model.candidate_summary"),
+            std::string::npos);
+}
+
 TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
   const auto dir = testing::scratch_dir("evaluator_bad_model");
   const std::string good = (dir / "good.pt").string();
