@@ -6,20 +6,15 @@
 #
 # Adding a harness: NAME_fuzz.cpp (with its "// fuzz-seeds:" lines) plus one line below.
 #
-# TORCH marks a harness whose code under test links libtorch (the web API, the CLI's
-# exchange form): libtorch 1.13's headers do not compile with clang 14 in C++20 mode
-# (incomplete c10::IValue in std::vector), so with PRIME_FUZZ those are left out and run
-# only as regression replays in the normal build (and under ASan via scripts/sanitize.sh).
+# A harness links no library that needs libtorch: libtorch 1.13's headers do not compile
+# with clang 14 in C++20 mode (incomplete c10::IValue in std::vector). The exchange form
+# and the web API's request parsing therefore live in prime_pipeline_core and
+# prime_web_requests, apart from the evaluator.
 
 set(PRIME_FUZZ_SECONDS 5 CACHE STRING "Seconds ctest runs each fuzz target (PRIME_FUZZ=ON)")
 
 function(prime_fuzz_target name)
-  cmake_parse_arguments(PARSE_ARGV 1 FUZZ "TORCH" "" "")
-  set(libraries ${FUZZ_UNPARSED_ARGUMENTS})
-  if(PRIME_FUZZ AND FUZZ_TORCH)
-    message(STATUS "fuzz target ${name} needs libtorch, which clang cannot compile here: regression replay only")
-    return()
-  endif()
+  set(libraries ${ARGN})
   set(harness ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
   set(regression ${CMAKE_CURRENT_SOURCE_DIR}/regression/${name})
   if(PRIME_FUZZ)
@@ -65,6 +60,6 @@ prime_fuzz_target(av2_sensor_tracks prime_io)
 prime_fuzz_target(commonroad_xml prime_io)
 prime_fuzz_target(lanelet2_osm prime_io)
 prime_fuzz_target(interaction_csv prime_io)
-prime_fuzz_target(exchange_form TORCH prime_pipeline)
-prime_fuzz_target(predict_request TORCH prime_web)
-prime_fuzz_target(figure_query TORCH prime_web PkgConfig::HTTPLIB)
+prime_fuzz_target(exchange_form prime_pipeline_core)
+prime_fuzz_target(predict_request prime_web_requests prime_param_catalog)
+prime_fuzz_target(figure_query prime_web_requests prime_param_catalog PkgConfig::HTTPLIB)

@@ -3,7 +3,7 @@
 // std::runtime_error naming the file and line.
 // Seeds: the regression folder holds a few lines as `prime eval --export` writes them.
 #include "fuzz/fuzz_support.h"
-#include "pipeline/scoring.h"
+#include "pipeline/exchange_form.h"
 
 #include <stdexcept>
 

@@ -10,8 +10,19 @@ add_library(prime_param_catalog STATIC ${CMAKE_CURRENT_SOURCE_DIR}/param_catalog
 target_include_directories(prime_param_catalog PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prime_param_catalog PUBLIC prime_engine)
 
+# prime_pipeline_core: the parts that need neither the Forecaster registry nor libtorch (the
+# benchmark settings, walking a dataset's samples, shard files, the exchange form), so that
+# what links only them (the web API's request parsing, the fuzz harnesses, which clang
+# builds and clang cannot compile libtorch's headers) builds without the evaluator.
+set(PRIME_PIPELINE_CORE_SOURCES run_settings.cpp sample_selection.cpp shard_files.cpp exchange_form.cpp)
+list(TRANSFORM PRIME_PIPELINE_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_library(prime_pipeline_core STATIC ${PRIME_PIPELINE_CORE_SOURCES})
+target_include_directories(prime_pipeline_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(prime_pipeline_core PUBLIC prime_io prime_engine nlohmann_json::nlohmann_json)
+
 file(GLOB_RECURSE PRIME_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM PRIME_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/param_catalog.cpp)
+list(REMOVE_ITEM PRIME_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/param_catalog.cpp ${PRIME_PIPELINE_CORE_SOURCES})
 add_library(prime_pipeline STATIC ${PRIME_PIPELINE_SOURCES})
 target_include_directories(prime_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(prime_pipeline PUBLIC prime_param_catalog prime_io prime_engine prime_evaluator nlohmann_json::nlohmann_json)
+target_link_libraries(prime_pipeline PUBLIC prime_pipeline_core prime_param_catalog prime_io prime_engine prime_evaluator
+                                            nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 // through these, so the same sample gives the same numbers in `prime eval`, the
 // experiments and the web API. Reports are always computed from per-sample records in
 // sample order, so one run and a merge of its shards give the same numbers.
+#include "pipeline/exchange_form.h"
 #include "pipeline/forecaster.h"
 #include "pipeline/sample_selection.h"
 
@@ -43,14 +44,5 @@ nlohmann::json evaluate_sample(const Scene& scene, const PredictionSample& sampl
 // rates as fractions. Throws std::runtime_error
 // naming the record for a malformed one.
 nlohmann::json summarize_records(const std::vector<nlohmann::json>& records, const std::vector<std::string>& methods);
-
-// The exchange form, one JSON object per line (positions at the ground truth's steps t0+1
-// .. t0+T_F, world frame, metres, written as the shortest decimal that reads back as the
-// same double, so an import reproduces the exported forecast exactly):
-//   {"scene", "target", "t0", "trajectories": [[[x, y], ...], ...], "probabilities": [...]}
-nlohmann::json prediction_line(const std::string& scene, const std::string& target, std::size_t t0, const Forecast& f);
-// That form, or (for a *.parquet path) an Argoverse 2 challenge submission, whose forecasts
-// are keyed "scenario/track/*". Throws std::runtime_error naming the file and line (row).
-std::map<std::string, Forecast> read_predictions(const std::string& path);
 
 }  // namespace prime::pipeline

@@ -281,4 +281,12 @@ ParamSet parse_sample_query(const QueryParams& query, const ParamSet& defaults) 
   return params;
 }
 
+SceneListQuery parse_scene_list_query(const QueryParams& query) {
+  SceneListQuery list;
+  if (const auto offset = query_value(query, "offset")) list.offset = parse_count(*offset, "offset", 1u << 30);
+  if (const auto limit = query_value(query, "limit")) list.limit = parse_count(*limit, "limit", 500);
+  list.filter = query_value(query, "filter").value_or("");
+  return list;
+}
+
 }  // namespace prime::web

@@ -47,4 +47,13 @@ FigureRequest parse_figure_request(const QueryParams& query, FigureFormat format
 // GET /api/scenes/{id}/samples's query: only p.NAME / param / setting.
 ParamSet parse_sample_query(const QueryParams& query, const ParamSet& defaults);
 
+// GET /api/scenes's query: one page of the scene list, the scenes whose id or format holds
+// filter (as given; matched ignoring case).
+struct SceneListQuery {
+  std::size_t offset = 0;
+  std::size_t limit = 50;  // at most 500
+  std::string filter;
+};
+SceneListQuery parse_scene_list_query(const QueryParams& query);
+
 }  // namespace prime::web

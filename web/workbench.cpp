@@ -365,9 +365,8 @@ json Workbench::scenes(const QueryParams& query) { return *scenes_page(query, tr
 std::optional<json> Workbench::cached_scenes(const QueryParams& query) { return scenes_page(query, false); }
 
 std::optional<json> Workbench::scenes_page(const QueryParams& query, bool load) {
-  const std::size_t offset = query_value(query, "offset") ? parse_count(*query_value(query, "offset"), "offset", 1u << 30) : 0;
-  const std::size_t limit = query_value(query, "limit") ? parse_count(*query_value(query, "limit"), "limit", 500) : 50;
-  const std::string filter = lowercase(query_value(query, "filter").value_or(""));
+  const auto [offset, limit, given_filter] = parse_scene_list_query(query);
+  const std::string filter = lowercase(given_filter);
   std::vector<const io::SceneEntry*> matching;
   for (const auto& e : impl_->index.scenes)
     if (filter.empty() || lowercase(e.id).find(filter) != std::string::npos ||
