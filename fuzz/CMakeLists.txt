@@ -1,4 +1,4 @@
-# Coverage-guided fuzzing of every reader and of the web API's request parsing (fuzz/README.md).
+# Coverage-guided fuzzing of every reader and of the web API's request parsing (README.md, Reliability).
 # With PRIME_FUZZ=ON (clang) each harness NAME_fuzz.cpp becomes fuzz/fuzz_NAME, a libFuzzer
 # program with ASan + UBSan, and ctest runs it for a few seconds (fuzz.NAME). In the normal
 # build it becomes fuzz/fuzz_NAME_replay, which ctest runs over the regression inputs in

@@ -24,7 +24,7 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_CO
   -DPRIME_FUZZ=ON -DPRIME_BUILD_TESTS=ON -DPRIME_BUILD_BENCHMARKS=OFF > /dev/null
 targets=("$@")
 if [[ ${#targets[@]} == 0 ]]; then
-  # Every target the configuration builds (fuzz/CMakeLists.txt lists them; see TORCH there).
+  # Every target the configuration builds (fuzz/CMakeLists.txt lists them).
   mapfile -t targets < "$build/fuzz/targets.txt"
 fi
 cmake --build "$build" -j "${JOBS:-2}" --target "${targets[@]/#/fuzz_}"

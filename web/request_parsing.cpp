@@ -125,7 +125,8 @@ json parse_body_object(const std::string& body_text, const std::vector<std::stri
   json body;
   try {
     body = empty_is_object && body_text.empty() ? json::object() : json::parse(body_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e999; found by fuzzing).
     throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
   }
   if (!body.is_object()) throw ApiError(400, "the body must be a JSON object" + (shape.empty() ? "" : " " + shape), "body");

@@ -228,6 +228,21 @@ TEST(WebApi, BadInputGivesJsonErrorsAndTheServerKeepsServing) {
   EXPECT_EQ(server.post_json("/api/predict", {{"scene", id}}).status, 200);
 }
 
+// JSON numbers beyond a double (nlohmann's parser throws out_of_range, not parse_error, for
+// them) are bad input like any malformed body: a 400 naming the body, on every POST route.
+// Found by fuzzing (fuzz/regression/predict_request/crash-number-beyond-double).
+TEST(WebApi, ANumberBeyondADoubleIsA400NamingTheBody) {
+  TestServer server;
+  const std::string id = first_scene_id(server);
+  for (const char* number : {"2e308", "-1e999"}) {
+    expect_json_error(server.post("/api/predict", "{\"scene\": \"" + id + "\", \"params\": {\"sampling.speed_count\": " + number + "}}"),
+                      400, "body");
+    expect_json_error(server.post("/api/forecast", "{\"scene\": \"" + id + "\", \"t0\": " + number + "}"), 400, "body");
+    expect_json_error(server.post("/api/failures", std::string("{\"threshold\": ") + number + "}"), 400, "body");
+  }
+  expect_healthy(server);
+}
+
 TEST(WebApi, StaticFilesWithContentTypesAndNoTraversal) {
   TestServer server;
   const Reply index = server.get("/");
