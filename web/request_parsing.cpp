@@ -125,7 +125,8 @@ json parse_body_object(const std::string& body_text, const std::vector<std::stri
   json body;
   try {
     body = empty_is_object && body_text.empty() ? json::object() : json::parse(body_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e999; found by fuzzing).
     throw ApiError(400, std::string("malformed JSON: ") + e.what(), "body");
   }
   if (!body.is_object()) throw ApiError(400, "the body must be a JSON object" + (shape.empty() ? "" : " " + shape), "body");
@@ -279,6 +280,14 @@ ParamSet parse_sample_query(const QueryParams& query, const ParamSet& defaults) 
   if (const auto setting = query_value(query, "setting")) apply_setting(params, *setting);
   apply_query_params(query, params);
   return params;
+}
+
+SceneListQuery parse_scene_list_query(const QueryParams& query) {
+  SceneListQuery list;
+  if (const auto offset = query_value(query, "offset")) list.offset = parse_count(*offset, "offset", 1u << 30);
+  if (const auto limit = query_value(query, "limit")) list.limit = parse_count(*limit, "limit", 500);
+  list.filter = query_value(query, "filter").value_or("");
+  return list;
 }
 
 }  // namespace prime::web
