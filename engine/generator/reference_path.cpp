@@ -1,6 +1,7 @@
 #include "generator/reference_path.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,22 +9,29 @@ namespace prime {
 
 namespace {
 
-// Natural cubic spline through (t_i, y_i): second derivatives by the tridiagonal system.
-struct CubicSpline {
-  std::vector<double> t, y, m;  // m = second derivatives at the knots
+// Natural cubic spline through (t_i, p_i) in the plane: second derivatives by the
+// tridiagonal system, whose factors depend on the knots alone and so serve both coordinates
+// (as do the knot intervals and their reciprocals, for every evaluation).
+struct PlaneSpline {
+  std::vector<double> t, inv_h;
+  Polyline p;
+  std::vector<Vec2> m;  // second derivatives at the knots
 
-  CubicSpline(std::vector<double> knots, std::vector<double> values) : t(std::move(knots)), y(std::move(values)) {
+  PlaneSpline(std::vector<double> knots, Polyline points) : t(std::move(knots)), p(std::move(points)) {
     const std::size_t n = t.size();
-    m.assign(n, 0.0);
+    m.assign(n, Vec2::Zero());
+    inv_h.resize(n > 0 ? n - 1 : 0);
+    for (std::size_t i = 0; i + 1 < n; ++i) inv_h[i] = 1.0 / (t[i + 1] - t[i]);
     if (n < 3) return;
-    std::vector<double> c(n, 0.0), r(n, 0.0);
+    std::vector<double> c(n, 0.0);
+    std::vector<Vec2> r(n, Vec2::Zero());
     for (std::size_t i = 1; i + 1 < n; ++i) {
       const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
       const double diag = 2.0 * (h0 + h1);
-      const double rhs = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
-      const double denom = diag - h0 * c[i - 1];
-      c[i] = h1 / denom;
-      r[i] = (rhs - h0 * r[i - 1]) / denom;
+      const Vec2 rhs = 6.0 * ((p[i + 1] - p[i]) * inv_h[i] - (p[i] - p[i - 1]) * inv_h[i - 1]);
+      const double inv_denom = 1.0 / (diag - h0 * c[i - 1]);
+      c[i] = h1 * inv_denom;
+      r[i] = (rhs - h0 * r[i - 1]) * inv_denom;
     }
     for (std::size_t i = n - 2; i >= 1; --i) {
       m[i] = r[i] - c[i] * m[i + 1];
@@ -33,15 +41,15 @@ struct CubicSpline {
 
   // Value and first three derivatives at u; `i` is the knot interval of the previous call
   // (0 to start), so increasing u walks the knots instead of searching them.
-  std::array<double, 4> eval(double u, std::size_t& i) const {
+  std::array<Vec2, 4> eval(double u, std::size_t& i) const {
     const std::size_t n = t.size();
     while (i + 2 < n && t[i + 1] < u) ++i;
-    const double h = t[i + 1] - t[i];
-    const double a = (t[i + 1] - u) / h, b = (u - t[i]) / h;
-    const double v = a * y[i] + b * y[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0;
-    const double d1 = (y[i + 1] - y[i]) / h - (3.0 * a * a - 1.0) * h / 6.0 * m[i] + (3.0 * b * b - 1.0) * h / 6.0 * m[i + 1];
-    const double d2 = a * m[i] + b * m[i + 1];
-    const double d3 = (m[i + 1] - m[i]) / h;
+    const double h = t[i + 1] - t[i], ih = inv_h[i];
+    const double a = (t[i + 1] - u) * ih, b = (u - t[i]) * ih;
+    const Vec2 v = a * p[i] + b * p[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * (h * h / 6.0);
+    const Vec2 d1 = (p[i + 1] - p[i]) * ih - ((3.0 * a * a - 1.0) * h / 6.0) * m[i] + ((3.0 * b * b - 1.0) * h / 6.0) * m[i + 1];
+    const Vec2 d2 = a * m[i] + b * m[i + 1];
+    const Vec2 d3 = (m[i + 1] - m[i]) * ih;
     return {v, d1, d2, d3};
   }
 };
@@ -78,36 +86,32 @@ ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, 
   }
 
   std::vector<double> knots = cumulative_arc_length(smooth);
-  std::vector<double> xs, ys;
-  for (const Vec2& p : smooth) {
-    xs.push_back(p.x());
-    ys.push_back(p.y());
-  }
-  const CubicSpline sx(knots, xs), sy(knots, ys);
+  const double chord = knots.back();
+  const PlaneSpline spline(std::move(knots), std::move(smooth));
 
   ReferencePath path;
   path.spacing_ = spacing;
-  const double chord = knots.back();
   const std::size_t n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(chord / spacing)) + 1);
   double s = 0.0;
   Vec2 prev = Vec2::Zero();
-  std::size_t knot_x = 0, knot_y = 0;
+  std::size_t knot = 0;
   double prev_cos = 1.0, prev_sin = 0.0, heading = 0.0;
   path.stations_.reserve(n);
+  const double du = chord / static_cast<double>(n - 1);
   for (std::size_t i = 0; i < n; ++i) {
-    const double u = chord * static_cast<double>(i) / static_cast<double>(n - 1);
-    const auto X = sx.eval(u, knot_x), Y = sy.eval(u, knot_y);
-    const Vec2 p(X[0], Y[0]);
+    const double u = i + 1 == n ? chord : du * static_cast<double>(i);
+    const auto [p, r1, r2, r3] = spline.eval(u, knot);
     if (i > 0) s += (p - prev).norm();
     prev = p;
-    const double speed2 = X[1] * X[1] + Y[1] * Y[1];
-    const double speed = std::sqrt(speed2);
-    const double cross = X[1] * Y[2] - Y[1] * X[2];
+    const double speed2 = r1.squaredNorm();
+    const double inv_speed = 1.0 / std::sqrt(speed2);
+    const double inv_speed3 = inv_speed * inv_speed * inv_speed;
+    const double cross = r1.x() * r2.y() - r1.y() * r2.x();
     ReferencePoint rp;
     rp.s = s;
     rp.position = p;
-    rp.cos_heading = X[1] / speed;
-    rp.sin_heading = Y[1] / speed;
+    rp.cos_heading = r1.x() * inv_speed;
+    rp.sin_heading = r1.y() * inv_speed;
     // The heading turns little between stations: the previous one plus the turn between the
     // two tangents, whose atan is a short series (|x| < 0.05: error < x^9 / 9 = 2e-13);
     // atan2 itself at the first station and across sharper turns.
@@ -115,7 +119,7 @@ ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, 
     const double turn_cos = prev_cos * rp.cos_heading + prev_sin * rp.sin_heading;
     const double x = turn_cos > 0.0 ? turn_sin / turn_cos : 1.0;
     if (i == 0 || std::abs(x) >= 0.05) {
-      heading = std::atan2(Y[1], X[1]);
+      heading = std::atan2(r1.y(), r1.x());
     } else {
       const double x2 = x * x;
       heading = wrap_angle(heading + x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0)))));
@@ -123,11 +127,11 @@ ReferencePath ReferencePath::from_polyline(const Polyline& raw, double spacing, 
     prev_cos = rp.cos_heading;
     prev_sin = rp.sin_heading;
     rp.heading = heading;
-    rp.kappa = cross / (speed2 * speed);
+    rp.kappa = cross * inv_speed3;
     // d kappa / du of kappa = cross / |r'|^3, divided by |r'| to get d / ds.
-    const double dcross = X[1] * Y[3] - Y[1] * X[3];
-    const double dspeed2 = 2.0 * (X[1] * X[2] + Y[1] * Y[2]);
-    rp.dkappa = (dcross / (speed2 * speed) - 1.5 * cross * dspeed2 / (speed2 * speed2 * speed)) / speed;
+    const double dcross = r1.x() * r3.y() - r1.y() * r3.x();
+    const double dspeed2 = 2.0 * r1.dot(r2);
+    rp.dkappa = (dcross - 1.5 * cross * dspeed2 * inv_speed * inv_speed) * inv_speed3 * inv_speed;
     path.stations_.push_back(rp);
   }
   return path;
