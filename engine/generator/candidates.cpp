@@ -308,11 +308,6 @@ struct SampleContext {
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
-  std::vector<RejectReason> reasons;  // per end offset, of the profile being checked
-  std::vector<int> reject_steps;
-  std::vector<std::size_t> alive;
-  std::vector<double> backed;
-  std::vector<char> off_road;
 };
 
 // The kinematic limits on one state (speed, |acceleration| along the path, |curvature|),
@@ -342,135 +337,62 @@ struct StepLimits {
   }
 };
 
-// Every check of the candidates (i, j) of longitudinal profile i, step by step, each
-// candidate leaving at its first failing step (see RejectReason); verdicts into reason[j]
-// and step[j]. The end offsets run in the inner loop: they share the step's reference point,
-// arc length and rates, and their checks are independent work for the processor.
-void check_profile(const PathSampling& ps, std::size_t i, SampleContext& ctx, RejectReason* reason, int* step) {
+// Every check of candidate (i, j), step by step with early exit; see RejectReason.
+void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   const ConstraintSettings& cs = ctx.cs;
-  const std::size_t offsets = ps.offsets;
-  const double* e = ps.end_offsets.data();
-  ctx.alive.resize(offsets);
-  ctx.backed.resize(offsets);
-  std::size_t* alive = ctx.alive.data();  // the candidates not yet rejected
-  double* backed = ctx.backed.data();     // distance each has driven backwards so far
-  ctx.off_road.resize(offsets);
-  char* off_road = ctx.off_road.data();   // per alive candidate, at the step being checked
-  std::size_t n_alive = 0;
-  for (std::size_t j = 0; j < offsets; ++j) {
-    reason[j] = RejectReason::None;
-    step[j] = -1;
-    alive[n_alive++] = j;
-    backed[j] = 0.0;
-  }
+  const double e = ps.end_offsets[c.offset_index];
+  auto reject = [&](RejectReason r, std::size_t k) {
+    c.reason = r;
+    c.reject_step = static_cast<int>(k);
+  };
   const StepLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
-  const bool environment = cs.environment, surface = environment && ctx.check_surface;
-  const bool arc = ps.arc[i];
-  for (std::size_t k = 0; k < ps.steps && n_alive > 0; ++k) {
+  double backed = 0.0;  // distance driven backwards so far
+  for (std::size_t k = 0; k < ps.steps; ++k) {
     const std::size_t ik = i * ps.steps + k;
     const ReferencePoint& r = ps.ref[ik];
-    const LateralBasis& b = ps.basis(i, k);
-    const double s_d = ps.s_d[ik], s_dd = ps.s_dd[ik], inv = ps.inv_s_d[ik];
-    const double step_back = s_d < -kReverseSpeed ? -s_d * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0)) : 0.0;
-    const Vec2 normal(-r.sin_heading, r.cos_heading);
-    // The lateral state as PathSampling::lateral_state gives it, in arc length: d, d' and
-    // d'' are affine in the end offset for d(s) and, the step's rates being shared, for d(t)
-    // too (d' = d_d / s_d, d'' = (d_dd - d' s_dd) / s_d^2): their two coefficients serve all.
-    // A (nearly) stopped d(t) car has no lateral slope; it may still slide sideways.
-    double dp0 = b.d1, dp1 = b.d1e, dpp0 = b.d2, dpp1 = b.d2e;
-    const bool stopped = !arc && inv == 0.0;
-    if (!arc) {
-      dp0 = b.d1 * inv;
-      dp1 = b.d1e * inv;
-      dpp0 = (b.d2 - dp0 * s_dd) * inv * inv;
-      dpp1 = (b.d2e - dp1 * s_dd) * inv * inv;
+    double d, dp, dpp, stopped_speed;
+    ps.lateral_state(i, e, k, d, dp, dpp, stopped_speed);
+    // As the states are made (frenet_to_cartesian_arc; a singular one keeps the reference's).
+    const bool singular = !(1.0 - r.kappa * d > 1e-6);
+    const Vec2 p = singular ? r.position : Vec2(r.position + d * Vec2(-r.sin_heading, r.cos_heading));
+    if (cs.environment) {
+      if (ctx.check_surface && off_mapped_road(ctx.map, p)) return reject(RejectReason::OffRoad, k);
+      for (const ObstacleBox& box : ctx.obstacles)
+        if (box.contains(p)) return reject(RejectReason::Obstacle, k);
     }
-    // The road surface first, for every candidate at once: its lookups miss the cache as
-    // often as not, and issued back to back, with nothing waiting on each, they wait
-    // together rather than one by one (the positions as the states are made:
-    // frenet_to_cartesian_arc; a singular one keeps the reference's).
-    if (surface)
-      for (std::size_t a = 0; a < n_alive; ++a) {
-        const double d = b.d + e[alive[a]] * b.de;
-        const bool singular = !(1.0 - r.kappa * d > 1e-6);
-        off_road[a] = off_mapped_road(ctx.map, singular ? r.position : Vec2(r.position + d * normal));
-      }
-    std::size_t kept = 0;
-    for (std::size_t a = 0; a < n_alive; ++a) {
-      const std::size_t j = alive[a];
-      const double d = b.d + e[j] * b.de, dp = dp0 + e[j] * dp1, dpp = dpp0 + e[j] * dpp1;
-      const double stopped_speed = stopped ? std::abs(b.d1 + e[j] * b.d1e) : -1.0;
-      // As the states are made (frenet_to_cartesian_arc; a singular one keeps the reference's).
-      const bool singular = !(1.0 - r.kappa * d > 1e-6);
-      RejectReason why = RejectReason::None;
-      if (environment) {
-        const Vec2 p = singular ? r.position : Vec2(r.position + d * normal);
-        if (surface && off_road[a]) why = RejectReason::OffRoad;
-        else
-          for (const ObstacleBox& box : ctx.obstacles)
-            if (box.contains(p)) {
-              why = RejectReason::Obstacle;
-              break;
-            }
-      }
-      if (why == RejectReason::None) {
-        if (singular) why = RejectReason::Singular;
-        else if (step_back > 0.0 && (backed[j] += step_back) > cs.reverse_distance) why = RejectReason::Reverse;
-        else why = limits.check(r, s_d, s_dd, d, dp, dpp, stopped_speed);
-      }
-      if (why == RejectReason::None) {
-        alive[kept++] = j;
-      } else {
-        reason[j] = why;
-        step[j] = static_cast<int>(k);
-      }
+    if (singular) return reject(RejectReason::Singular, k);
+    if (ps.s_d[ik] < -kReverseSpeed) {
+      backed += -ps.s_d[ik] * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
+      if (backed > cs.reverse_distance) return reject(RejectReason::Reverse, k);
     }
-    n_alive = kept;
+    if (const RejectReason why = limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed); why != RejectReason::None)
+      return reject(why, k);
   }
-  if (n_alive > 0 && ps.path_checked[i]) {
+  if (ps.path_checked[i]) {
     // The path of a d(s) profile between the steps: kappa hyp^3 = d'' (1 - kappa_r d) +
     // (kappa_r d)' d' + kappa_r hyp^2 (frenet.h), squared against the limit.
     const double limit2 = cs.max_curvature * cs.max_curvature;
-    for (std::size_t m = 0; m < ps.steps && n_alive > 0; ++m) {
+    for (std::size_t m = 0; m < ps.steps; ++m) {
       const PathSampling::PathPoint& pt = ps.path_points[i * ps.steps + m];
       const LateralBasis& b = pt.lateral;
-      std::size_t kept = 0;
-      for (std::size_t a = 0; a < n_alive; ++a) {
-        const std::size_t j = alive[a];
-        const double d = b.d + e[j] * b.de, dp = b.d1 + e[j] * b.d1e, dpp = b.d2 + e[j] * b.d2e;
-        const double one_minus = 1.0 - pt.ref.kappa * d;
-        RejectReason why = RejectReason::None;
-        if (!(one_minus > 1e-6)) {
-          why = RejectReason::Singular;
-        } else {
-          const double hyp2 = one_minus * one_minus + dp * dp;
-          const double bend = dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp + pt.ref.kappa * hyp2;
-          if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) why = RejectReason::Curvature;
-        }
-        if (why == RejectReason::None) {
-          alive[kept++] = j;
-        } else {
-          reason[j] = why;
-          step[j] = static_cast<int>(pt.step);
-        }
-      }
-      n_alive = kept;
+      const double d = b.d + e * b.de, dp = b.d1 + e * b.d1e, dpp = b.d2 + e * b.d2e;
+      const double one_minus = 1.0 - pt.ref.kappa * d;
+      if (!(one_minus > 1e-6)) return reject(RejectReason::Singular, pt.step);
+      const double hyp2 = one_minus * one_minus + dp * dp;
+      const double bend = dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp + pt.ref.kappa * hyp2;
+      if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) return reject(RejectReason::Curvature, pt.step);
     }
   }
   SplineCheck& spline = ctx.spline;
-  if (n_alive == 0 || spline.audit_steps < 3) return;
+  if (spline.audit_steps < 3) return;
   spline.prepare(ps, i);
-  for (std::size_t a = 0; a < n_alive; ++a) {
-    const std::size_t j = alive[a];
-    const int knot = spline.first_over(e[j], cs.max_curvature);
-    if (knot < 0) continue;
-    // Reported at the candidate's own step nearest to the first knot over the limit.
-    const double t = spline.audit_dt * static_cast<double>(knot + 1);
-    std::size_t k = 0;
-    while (k + 1 < ps.steps && ps.times[k] < t - 1e-9) ++k;
-    reason[j] = RejectReason::Curvature;
-    step[j] = static_cast<int>(k);
-  }
+  const int knot = spline.first_over(e, cs.max_curvature);
+  if (knot < 0) return;
+  // Reported at the candidate's own step nearest to the first knot over the limit.
+  const double t = spline.audit_dt * static_cast<double>(knot + 1);
+  std::size_t k = 0;
+  while (k + 1 < ps.steps && ps.times[k] < t - 1e-9) ++k;
+  reject(RejectReason::Curvature, k);
 }
 
 // Samples and checks every candidate on one path; appends the path, its summary and its
@@ -590,12 +512,7 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   const std::size_t path_index = out.paths.size();
   ctx.spline.profile = SIZE_MAX;
   const std::shared_ptr<const StateBlock> block = ps;
-  std::vector<RejectReason>& reasons = ctx.reasons;
-  std::vector<int>& reject_steps = ctx.reject_steps;
-  reasons.resize(sp.offset_count);
-  reject_steps.resize(sp.offset_count);
   for (std::size_t i = 0; i < sp.speed_count; ++i) {
-    check_profile(*ps, i, ctx, reasons.data(), reject_steps.data());
     for (std::size_t j = 0; j < sp.offset_count; ++j) {
       Candidate c;
       c.path = path_index;
@@ -604,8 +521,7 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
       c.end_speed = ps->end_speeds[i];
       c.end_offset = ps->end_offsets[j];
       c.stop_time = ps->stop_time[i];
-      c.reason = reasons[j];
-      c.reject_step = reject_steps[j];
+      check_candidate(c, *ps, i, ctx);
       c.states = CandidateStates(block, i * sp.offset_count + j, steps);
       if (c.feasible()) {
         ++summary.feasible;
@@ -655,7 +571,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}, {}, {}, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);
