@@ -310,6 +310,33 @@ struct SampleContext {
   SplineCheck spline;
 };
 
+// The kinematic limits on one state (speed, |acceleration| along the path, |curvature|),
+// compared in squared form and multiplied through by the powers of hyp and (1 - kappa_r d)
+// that the state's formulas divide by (frenet.h), so a step costs no division and no root:
+// with A = d'' (1 - kappa_r d) + (kappa_r d)' d' = delta' hyp^2,
+//   accel (1 - kappa_r d) hyp = s_dd (1 - kappa_r d) hyp^2 + s_d^2 (d' A - (kappa_r d)' hyp^2),
+//   kappa hyp^3 = A + kappa_r hyp^2.
+// Mathematically the comparisons of frenet_to_cartesian_arc's values with the limits.
+struct StepLimits {
+  double speed2, accel2, kappa2;  // squared limits
+
+  RejectReason check(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp, double dpp,
+                     double stopped_speed) const {
+    const double one_minus = 1.0 - ref.kappa * d;
+    if (!(one_minus > 1e-6)) return RejectReason::Singular;
+    const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
+    const double hyp2 = one_minus * one_minus + dp * dp;
+    const double speed_sq = stopped_speed >= 0.0 ? stopped_speed * stopped_speed : s_d * s_d * hyp2;
+    if (speed_sq > speed2) return RejectReason::Speed;
+    const double a = dpp * one_minus + kappa_r_d_prime * dp;
+    const double scaled = s_dd * one_minus * hyp2 + s_d * s_d * (dp * a - kappa_r_d_prime * hyp2);
+    if (scaled * scaled > accel2 * one_minus * one_minus * hyp2) return RejectReason::Acceleration;
+    const double bend = a + ref.kappa * hyp2;
+    if (bend * bend > kappa2 * hyp2 * hyp2 * hyp2) return RejectReason::Curvature;
+    return RejectReason::None;
+  }
+};
+
 // Every check of candidate (i, j), step by step with early exit; see RejectReason.
 void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   const ConstraintSettings& cs = ctx.cs;
@@ -318,7 +345,7 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
     c.reason = r;
     c.reject_step = static_cast<int>(k);
   };
-  const FrenetLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
+  const StepLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
   double backed = 0.0;  // distance driven backwards so far
   for (std::size_t k = 0; k < ps.steps; ++k) {
     const std::size_t ik = i * ps.steps + k;
@@ -338,17 +365,12 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       backed += -ps.s_d[ik] * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
       if (backed > cs.reverse_distance) return reject(RejectReason::Reverse, k);
     }
-    switch (limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed)) {
-      case FrenetLimits::Pass: break;
-      case FrenetLimits::Singular: return reject(RejectReason::Singular, k);
-      case FrenetLimits::Speed: return reject(RejectReason::Speed, k);
-      case FrenetLimits::Accel: return reject(RejectReason::Acceleration, k);
-      case FrenetLimits::Curvature: return reject(RejectReason::Curvature, k);
-    }
+    if (const RejectReason why = limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed); why != RejectReason::None)
+      return reject(why, k);
   }
   if (ps.path_checked[i]) {
-    // The path of a d(s) profile between the steps: kappa * hyp = d'' (1 - kappa_r d) /
-    // hyp^2 + (kappa_r d)' d' / hyp^2 + kappa_r (frenet.h), squared against the limit.
+    // The path of a d(s) profile between the steps: kappa hyp^3 = d'' (1 - kappa_r d) +
+    // (kappa_r d)' d' + kappa_r hyp^2 (frenet.h), squared against the limit.
     const double limit2 = cs.max_curvature * cs.max_curvature;
     for (std::size_t m = 0; m < ps.steps; ++m) {
       const PathSampling::PathPoint& pt = ps.path_points[i * ps.steps + m];
@@ -357,8 +379,8 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       const double one_minus = 1.0 - pt.ref.kappa * d;
       if (!(one_minus > 1e-6)) return reject(RejectReason::Singular, pt.step);
       const double hyp2 = one_minus * one_minus + dp * dp;
-      const double bend = (dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp) / hyp2 + pt.ref.kappa;
-      if (bend * bend > limit2 * hyp2) return reject(RejectReason::Curvature, pt.step);
+      const double bend = dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp + pt.ref.kappa * hyp2;
+      if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) return reject(RejectReason::Curvature, pt.step);
     }
   }
   SplineCheck& spline = ctx.spline;
