@@ -132,7 +132,9 @@ TEST(InteractionChallenge, EveryCaseIsAnIndependentScene) {
 }
 
 ReadError expect_case_error(const std::string& csv, std::size_t line, const std::string& part) {
-  const fs::path root = challenge_layout("bad", csv);
+  // A folder per test: ctest runs this file's tests in parallel processes.
+  const fs::path root =
+      challenge_layout(std::string("bad_") + ::testing::UnitTest::GetInstance()->current_test_info()->name(), csv);
   const fs::path file = root / "val" / "DR_Tiny_val.csv";
   try {
     read_interaction_case(file.string(), 1, nullptr, "bad");
