@@ -51,8 +51,9 @@ bool cartesian_to_frenet(const ReferencePoint& ref, const CartesianState& state,
 //   accel = s_dd hyp + s_d^2 (d' delta' - (kappa_r d)') hyp / (1 - kappa_r d),
 //   heading = theta_r + atan(d' / (1 - kappa_r d)),   speed = |s_d| hyp.
 // (The textbook form through cos delta = (1 - kappa_r d) / hyp and tan delta, rearranged so
-// that a conversion costs one square root and two divisions; the constraint checks use the
-// squared forms and need one division, see FrenetLimits.)
+// that a conversion costs one square root and two divisions; the generator's constraint
+// checks compare the same quantities in squared form without a division, StepLimits in
+// candidates.cpp.)
 // WithHeading = false leaves out.heading alone: no check reads it, and its atan costs a
 // third of a conversion.
 template <bool WithHeading = true>
@@ -74,32 +75,6 @@ inline bool frenet_to_cartesian_arc(const ReferencePoint& ref, double s_d, doubl
   out.accel = s_dd * hyp + s_d * s_d * (dp * delta_prime - kappa_r_d_prime) * hyp * inv_one_minus;
   return true;
 }
-
-// The kinematic checks on one Frenet state without computing the state: speed, |accel| and
-// |kappa| against their limits in squared form (both sides positive), one division in all.
-// Mathematically the comparisons of frenet_to_cartesian_arc's values with the limits.
-struct FrenetLimits {
-  double speed2, accel2, kappa2;  // squared limits
-
-  enum Result { Pass, Singular, Speed, Accel, Curvature };
-  // `stopped_speed` >= 0 replaces the speed where s_d vanishes (a stopped car sliding sideways).
-  Result check(const ReferencePoint& ref, double s_d, double s_dd, double d, double dp, double dpp,
-               double stopped_speed) const {
-    const double one_minus = 1.0 - ref.kappa * d;
-    if (!(one_minus > 1e-6)) return Singular;
-    const double kappa_r_d_prime = ref.dkappa * d + ref.kappa * dp;
-    const double hyp2 = one_minus * one_minus + dp * dp;
-    const double speed_sq = stopped_speed >= 0.0 ? stopped_speed * stopped_speed : s_d * s_d * hyp2;
-    if (speed_sq > speed2) return Speed;
-    const double delta_prime = (dpp * one_minus + kappa_r_d_prime * dp) / hyp2;
-    // accel * (1 - kappa_r d) / hyp
-    const double scaled = s_dd * one_minus + s_d * s_d * (dp * delta_prime - kappa_r_d_prime);
-    if (scaled * scaled * hyp2 > accel2 * one_minus * one_minus) return Accel;
-    const double bend = delta_prime + ref.kappa;  // kappa * hyp
-    if (bend * bend > kappa2 * hyp2) return Curvature;
-    return Pass;
-  }
-};
 
 inline bool frenet_to_cartesian(const ReferencePoint& ref, const FrenetState& st, CartesianState& out) {
   // d' from time derivatives; a (nearly) stopped vehicle has no defined lateral slope, and
