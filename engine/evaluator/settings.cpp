@@ -17,7 +17,7 @@ std::vector<ParamBinding<ModelSettings>> model_bindings() {
       {"model.path_ahead_m", &S::path_ahead_m, 10.0, 300.0, 2.0, "m", "Path waypoints end this far ahead of the target's station"},
       {"model.waypoint_spacing_m", &S::waypoint_spacing_m, 0.5, 10.0, 0.5, "m", "Distance between path waypoints"},
       {"model.input_scale_m", &S::input_scale_m, 1.0, 100.0, 1.0, "m", "Coordinates are divided by this before the first layer"},
-      {"model.step_norm", &S::step_norm, 0, 1, 1, "bool", "GroupNorm per step after the input convolutions (scale-blind at initialisation; off is the experiment of the README ablation)"},
+      {"model.step_norm", &S::step_norm, 0, 1, 1, "bool", "GroupNorm per step after the input convolutions (makes the encoders blind to their inputs' scale; off since the models of the whole split)"},
       {"model.candidate_summary", &S::candidate_summary, 0, 1, 1, "bool", "Kinematic summary per candidate (end point, speeds, offset from constant velocity) beside the learned encoding"},
       {"model.hidden", &S::hidden, 8.0, 512.0, 4.0, "count", "LSTM hidden size and attention width (a multiple of 4 for GroupNorm)"},
       {"model.conv_channels", &S::conv_channels, 4.0, 512.0, 4.0, "count", "Output channels of the temporal Conv1d layers"},

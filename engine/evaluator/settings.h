@@ -21,9 +21,9 @@ struct ModelSettings {
   double input_scale_m = 10.0;      // coordinates are divided by this before the first layer
   // GroupNorm over each step's channels right after the input convolutions. With zero
   // initial biases it makes their output blind to the inputs' scale (a candidate at twice
-  // the speed reads the same); switching it off lowered the validation loss but not the
-  // miss rate in the README's ablation, so it stays on (as in every model before the switch).
-  bool step_norm = true;
+  // the speed reads the same). Off since the models trained on the whole split with the
+  // candidate summary (README, Training); files written before the tunable load with it on.
+  bool step_norm = false;
   // A per-candidate kinematic summary (end point, start and end speed against the target's
   // current speed, offset from the constant-velocity end point) added after the scoring
   // MLP's first norm: the scale that the per-step norms remove reaches the score this way.

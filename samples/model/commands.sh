@@ -1,7 +1,7 @@
 #!/bin/sh
-# How the shipped models were made (2026-12-16, 12:26-13:31 UTC, on the shared 2-core
-# machine at load 5-24, from a build of 4c02fc1; 5f36dfb's split file puts the same scenes
-# on each side, since INTERACTION EP0 already fell to validation): every run trains on the
+# How the shipped models were made (2026-12-16, on the shared 2-core machine; each block
+# says when and from which build; 5f36dfb's split file puts the same scenes on each side as
+# the one before it, since INTERACTION EP0 already fell to validation): every run trains on the
 # `train` scenes of samples/splits/shared_data.json and validates on the others; the model
 # file is the validated epoch with the lowest validation minFDE6 (the logs' model_epoch).
 # Run from the repository root after building, with ../shared/data beside the checkout.
@@ -9,42 +9,46 @@ set -e
 P=build/bin/prime
 mkdir -p /tmp/m
 
-# Argoverse 1 setting (2 s + 3 s): PRIME on two Gloo ranks of one thread (12 epochs, 1.1 h
-# wall while the machine was shared), the regressor on one (20 epochs, 33 min).
+# Argoverse 1 setting (2 s + 3 s): PRIME on two Gloo ranks of one thread, remade
+# 2026-12-16 17:33-18:00 UTC (27.5 min, load 5-6) from a build of 6e26919 with the architecture's
+# defaults of that commit's successor: model.step_norm=0 (no per-step GroupNorm, so the
+# encoders see their inputs' scale) and model.candidate_summary=1; 12 epochs, the file is
+# epoch 8 (lowest validation minFDE6). The regressor on one rank (20 epochs, 33 min,
+# 2026-12-16 12:26-13:31 UTC, from a build of 4c02fc1; 5f36dfb's split file puts the same
+# scenes on each side).
 for r in 0 1; do
   WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=29521 \
     $P train --data ../shared/data --split train --epochs 12 --out /tmp/m/prime.pt \
+      --param model.step_norm=0 --param model.candidate_summary=1 \
       --param train.batch=16 --param train.lr_step_epochs=8 --param train.max_candidates=96 \
       --param train.keep_nearest=1 --validate-every 2 --resume --threads 1 --quiet &
 done; wait
 $P train --data ../shared/data --split train --epochs 20 --method regressor --out /tmp/m/regressor.pt \
   --param train.batch=16 --param train.lr_step_epochs=10 --param train.learning_rate=0.0005 --resume --threads 1 --quiet
 
-# Argoverse 2 setting (5 s + 6 s), made 2026-12-16 14:39-15:52 UTC from a build of 798ded8's
-# parent tree (the same code), at load 5-8: PRIME fine-tuned from the av1 model above
-# (--init-from; trained from scratch on these 996 windows it stayed near uniform), in two
-# stages; windows every 0.5 s (sample.stride_s) for more samples of the few recordings long
-# enough; tau scaled with the horizon (Dist sums 60 steps, not 30). Stage 1's log is
-# prime_av2_stage1_training_log.json, stage 2's (the shipped file, its epoch 6)
-# prime_av2_training_log.json.
-$P train --data ../shared/data --setting av2 --split train --epochs 8 --init-from samples/model/prime.pt \
-  --out /tmp/m/prime_av2_stage1.pt --log /tmp/m/prime_av2_stage1_training_log.json \
-  --param train.batch=8 --param train.lr_step_epochs=6 --param train.learning_rate=0.0005 \
-  --param train.max_candidates=64 --param train.keep_nearest=1 --param train.tau=20 --param sample.stride_s=0.5 \
-  --validate-every 4 --resume --threads 1 --quiet
-$P train --data ../shared/data --setting av2 --split train --epochs 6 --init-from /tmp/m/prime_av2_stage1.pt \
-  --out /tmp/m/prime_av2.pt --log /tmp/m/prime_av2_training_log.json \
-  --param train.batch=8 --param train.lr_step_epochs=4 --param train.learning_rate=0.0003 \
-  --param train.max_candidates=64 --param train.keep_nearest=1 --param train.tau=20 --param train.seed=2 \
-  --param sample.stride_s=0.5 --validate-every 3 --resume --threads 1 --quiet
+# Argoverse 2 setting (5 s + 6 s), made 2026-12-16 18:01-18:12 UTC (10 min, load 6) from the
+# same build: PRIME fine-tuned from the av1 model above (--init-from; trained from scratch
+# on these 996 windows it stayed near uniform), 8 epochs on two ranks, the file is epoch 4;
+# windows every 0.5 s (sample.stride_s) for more samples of the few recordings long
+# enough; tau scaled with the horizon (Dist sums 60 steps, not 30).
+for r in 0 1; do
+  WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=29522 \
+    $P train --data ../shared/data --setting av2 --split train --epochs 8 --init-from /tmp/m/prime.pt \
+      --out /tmp/m/prime_av2.pt --log /tmp/m/prime_av2_training_log.json \
+      --param model.step_norm=0 --param model.candidate_summary=1 \
+      --param train.batch=8 --param train.lr_step_epochs=6 --param train.learning_rate=0.0005 \
+      --param train.max_candidates=64 --param train.keep_nearest=1 --param train.tau=20 --param sample.stride_s=0.5 \
+      --validate-every 4 --resume --threads 1 --quiet &
+done; wait
 # regressor_av2.pt is an earlier session's (its log holds its command). Retrained here on the
 # same 0.5 s windows (20 epochs, epoch 8 chosen) it scored MR6 0.781 / minFDE6 6.96 / minFDE1
 # 23.0 on the validation side against the shipped one's 0.732 / 7.29 / 14.0, and was not shipped.
 
 # INTERACTION setting (1 s + 3 s), trained WITHOUT the INTERACTION recording (EP0 stays
 # unseen for `prime eval --setting interaction`), on the first 24 scenes of each folder: a
-# small run (516 training samples, 4 epochs), made so that setting has a model at all.
+# small run (516 training samples, 4 epochs), made so that setting has a model at all
+# (12:26-13:31 UTC, build of 4c02fc1, with the per-step norm and no candidate summary).
 $P train --data ../shared/data/av2,../shared/data/commonroad --setting interaction --split train --limit-scenes 24 \
-  --epochs 4 --out /tmp/m/prime_interaction.pt --log /tmp/m/prime_interaction_training_log.json \
+  --epochs 4 --out /tmp/m/prime_interaction.pt --param model.step_norm=1 --param model.candidate_summary=0 --log /tmp/m/prime_interaction_training_log.json \
   --param train.batch=16 --param train.lr_step_epochs=3 --param train.max_candidates=96 --param train.keep_nearest=1 \
   --validate-every 2 --resume --threads 1 --quiet

@@ -149,10 +149,11 @@ TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationMinF
     std::vector<std::string> args = train_args(out);
     args[6] = "3";          // --epochs 3
     args.back() = std::string("train.keep_best=") + (keep_best ? "1" : "0");
-    // With this seed and rate, the K picked by greedy NMS and no candidate summary, the first
-    // epoch validates best (minFDE6 1 < 2 < 3), so the two choices differ.
+    // With this seed and rate, the K picked by greedy NMS and the architecture of the first
+    // shipped models (per-step norm, no candidate summary), the first epoch validates best
+    // (minFDE6 1 < 2 < 3), so the two choices differ.
     args.insert(args.end(), {"--param", "train.learning_rate=0.05", "--param", "predict.cover_mass=0", "--param",
-                             "model.candidate_summary=0"});
+                             "model.candidate_summary=0", "--param", "model.step_norm=1"});
     const auto run = run_prime(joined(args) + " --quiet");
     ASSERT_EQ(run.status, 0) << run.err;
     const auto log = nlohmann::json::parse(prime::testing::read_file(out.parent_path() / "training_log.json"));

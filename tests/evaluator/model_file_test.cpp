@@ -17,6 +17,20 @@ std::string message_of(const std::function<void()>& f) {
   return "(no ModelFileError)";
 }
 
+// The model saved as a file written before `tunable` existed: its header without it.
+std::string save_without_tunable(const Evaluator& model, const std::filesystem::path& dir, const std::string& tunable) {
+  model.save((dir / "new.pt").string());
+  std::string bytes = testing::read_file(dir / "new.pt");
+  const auto at = bytes.find("\"" + tunable + "\":");
+  if (at == std::string::npos) {
+    ADD_FAILURE() << tunable << " is not in the header";
+    return {};
+  }
+  bytes.erase(at, bytes.find(',', at) + 1 - at);
+  testing::write_file(dir / "old.pt", bytes);
+  return (dir / "old.pt").string();
+}
+
 TEST(EvaluatorModelFile, SaveLoadReproducesScoresExactly) {
   const auto dir = testing::scratch_dir("evaluator_model_file");
   const Evaluator model(testing::tiny_model(), 21);
@@ -39,13 +53,7 @@ TEST(EvaluatorModelFile, AFileWithoutStepNormLoadsWithItOn) {
   ModelSettings legacy = testing::tiny_model();
   legacy.step_norm = true;
   const Evaluator model(legacy, 21);
-  model.save((dir / "new.pt").string());
-  std::string bytes = testing::read_file(dir / "new.pt");
-  const auto at = bytes.find("\"model.step_norm\":");
-  ASSERT_NE(at, std::string::npos);
-  bytes.erase(at, bytes.find(',', at) + 1 - at);
-  testing::write_file(dir / "old.pt", bytes);
-  const Evaluator old = Evaluator::load((dir / "old.pt").string());
+  const Evaluator old = Evaluator::load(save_without_tunable(model, dir, "model.step_norm"));
   EXPECT_TRUE(old.settings().step_norm);
   EXPECT_EQ(old.parameter_count(), model.parameter_count());
   const auto& s = testing::sample_scenes().front();
@@ -65,12 +73,7 @@ TEST(EvaluatorModelFile, AModelWithoutTheSummaryExtendsToOneWithItScoringTheSame
   ModelSettings without = testing::tiny_model();
   without.candidate_summary = false;
   const Evaluator model(without, 21);
-  model.save((dir / "without.pt").string());
-  std::string bytes = testing::read_file(dir / "without.pt");
-  const auto at = bytes.find("\"model.candidate_summary\":");
-  ASSERT_NE(at, std::string::npos);
-  bytes.erase(at, bytes.find(',', at) + 1 - at);
-  testing::write_file(dir / "old.pt", bytes);
+  ASSERT_FALSE(save_without_tunable(model, dir, "model.candidate_summary").empty());
   EXPECT_FALSE(Evaluator::load((dir / "old.pt").string()).settings().candidate_summary);
 
   ModelSettings with = without;
