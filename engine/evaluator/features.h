@@ -64,11 +64,12 @@ SampleFeatures build_features(const Scene& scene, const PredictionSample& sample
 // The kinematic summary of candidate n, in metres in the target-centred frame, from the same
 // arrays the encoders read (so augmentation changes it alike): the end point (x, y) and
 // (s, d); the distance per step at the candidate's start (from the origin) and end, and of
-// the target over its last second of history (over what there is of it; unobserved steps
-// hold the nearest observed point, so a gap reads as slower, never as a jump), each times
-// the number of future steps (the distance that speed covers over the horizon); end minus
-// current of those; the end point's offset (x, y) from the constant-velocity end point, and
-// its length. The network's per-step norms remove the scale of its inputs; this carries it.
+// the target over its last 10 history steps (a second at the settings' 0.1 s; over what
+// there is of it; unobserved steps hold the nearest observed point, so a gap reads as
+// slower, never as a jump), each times the number of future steps (the distance that speed
+// covers over the horizon); end minus current of those; the end point's offset (x, y) from
+// the constant-velocity end point, and its length. Norms inside the network (per step where
+// model.step_norm, per candidate in the scoring MLP) remove scale; this carries it.
 std::array<float, kSummaryChannels> candidate_summary(const SampleFeatures& features, std::size_t n);
 
 // For each step, the step whose point fills it: itself where observed, else the nearest
