@@ -158,24 +158,33 @@ Evaluator Evaluator::load(const std::string& path) {
   return Evaluator(std::move(impl));
 }
 
+namespace {
+// ModelFileError naming each tunable of the file's that differs from expected.
+void require_architecture(const ModelSettings& file, const ModelSettings& expected, const std::string& path) {
+  const auto diff = architecture_differences(file, expected);
+  if (diff.empty()) return;
+  std::string why;
+  for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
+  throw ModelFileError("model file " + path + " has another architecture: " + why);
+}
+}  // namespace
+
 Evaluator Evaluator::load(const std::string& path, const ModelSettings& expected) {
   Evaluator e = load(path);
-  const auto diff = architecture_differences(e.settings(), expected);
-  if (!diff.empty()) {
-    std::string why;
-    for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
-    throw ModelFileError("model file " + path + " has another architecture: " + why);
-  }
+  require_architecture(e.settings(), expected, path);
   return e;
 }
 
 Evaluator Evaluator::load_extended(const std::string& path, const ModelSettings& expected) {
   Evaluator file = load(path);
-  ModelSettings adding = file.settings();
   // The parts that start at zero: switching them on adds parameters and nothing else.
-  if (!adding.candidate_summary && expected.candidate_summary) adding.candidate_summary = true;
-  if (!architecture_differences(adding, expected).empty() || adding.candidate_summary == file.settings().candidate_summary)
-    return load(path, expected);  // the same architecture, or one this cannot extend to (its error)
+  const bool adds_summary = !file.settings().candidate_summary && expected.candidate_summary;
+  ModelSettings extended_settings = file.settings();
+  extended_settings.candidate_summary = extended_settings.candidate_summary || adds_summary;
+  if (!adds_summary || !architecture_differences(extended_settings, expected).empty()) {
+    require_architecture(file.settings(), expected, path);  // the same architecture, or its error
+    return file;
+  }
   Evaluator extended(expected);  // the added parts are zero (net::initialise)
   {
     torch::NoGradGuard no_grad;
