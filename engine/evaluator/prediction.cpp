@@ -1,6 +1,7 @@
 #include "evaluator/prediction.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -32,22 +33,37 @@ std::vector<std::size_t> greedy_nms(const std::vector<Vec2>& endpoints, const st
 }
 
 ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vector<double>& scores, std::size_t k,
-                             double radius_m) {
+                             double radius_m, double blur_m) {
   if (endpoints.size() != scores.size())
     throw std::invalid_argument("greedy_mass_cover: endpoints and scores differ in length");
+  if (!(blur_m >= 0.0)) throw std::invalid_argument("greedy_mass_cover: blur must be >= 0");
   constexpr std::size_t kMaxCentres = 512;
   const std::size_t n = scores.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scores[a] > scores[b]; });
   const std::size_t centres = std::min(n, kMaxCentres);
-  // Each centre's neighbourhood, once: k passes then only sum what is left.
+  // Each endpoint's share of mass sits at `spread` points around it (1 without blur),
+  // point q of candidate j at index j * spread + q.
+  const std::vector<Vec2> ring = blur_ring(blur_m);
+  const std::size_t spread = ring.size();
+  std::vector<double> left(n * spread);
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::size_t q = 0; q < spread; ++q) left[j * spread + q] = scores[j] / static_cast<double>(spread);
+  // Each centre's neighbourhood, once: k passes then only sum what is left. A candidate
+  // whose whole ring is inside (or outside) needs no per-point test.
   const double r2 = radius_m * radius_m;
   std::vector<std::vector<std::size_t>> near(centres);
-  for (std::size_t c = 0; c < centres; ++c)
-    for (std::size_t j = 0; j < n; ++j)
-      if ((endpoints[order[c]] - endpoints[j]).squaredNorm() <= r2) near[c].push_back(j);
-  std::vector<double> left(scores.begin(), scores.end());
+  for (std::size_t c = 0; c < centres; ++c) {
+    const Vec2& centre = endpoints[order[c]];
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d = (endpoints[j] - centre).norm();
+      if (d - blur_m > radius_m) continue;
+      const bool all_inside = d + blur_m <= radius_m;
+      for (std::size_t q = 0; q < spread; ++q)
+        if (all_inside || (endpoints[j] + ring[q] - centre).squaredNorm() <= r2) near[c].push_back(j * spread + q);
+    }
+  }
   std::vector<bool> taken(n, false), blocked(centres, false);
   ModeChoice out;
   while (out.picked.size() < std::min(k, n)) {
@@ -56,14 +72,14 @@ ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vect
     for (std::size_t c = 0; c < centres; ++c) {
       if (taken[order[c]] || blocked[c]) continue;
       double mass = 0.0;
-      for (std::size_t j : near[c]) mass += left[j];
+      for (std::size_t point : near[c]) mass += left[point];
       if (mass > best_mass) best_mass = mass, best = c;  // strict: ties keep the higher score
     }
     if (best == centres) break;
     out.picked.push_back(order[best]);
     out.mass.push_back(best_mass);
     taken[order[best]] = true;
-    for (std::size_t j : near[best]) left[j] = 0.0;
+    for (std::size_t point : near[best]) left[point] = 0.0;
     // As under NMS, no two picks closer than the radius: a pick beside an earlier one
     // would only take the rim of its neighbourhood.
     for (std::size_t c = 0; c < centres; ++c)
@@ -79,9 +95,20 @@ ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vect
   return out;
 }
 
+std::vector<Vec2> blur_ring(double blur_m) {
+  if (blur_m <= 0.0) return {Vec2::Zero()};
+  std::vector<Vec2> ring{Vec2::Zero()};
+  for (int q = 0; q < 6; ++q) {
+    const double angle = q * M_PI / 3.0;
+    ring.emplace_back(blur_m * std::cos(angle), blur_m * std::sin(angle));
+  }
+  return ring;
+}
+
 ModeChoice select_modes(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
                         const PredictSettings& settings) {
-  if (settings.cover_mass) return greedy_mass_cover(endpoints, scores, settings.k, settings.nms_threshold_m);
+  if (settings.cover_mass)
+    return greedy_mass_cover(endpoints, scores, settings.k, settings.nms_threshold_m, settings.cover_blur_m);
   ModeChoice out;
   out.picked = greedy_nms(endpoints, scores, settings.k, settings.nms_threshold_m);
   for (std::size_t i : out.picked) out.mass.push_back(scores[i]);

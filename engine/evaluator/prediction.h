@@ -46,15 +46,27 @@ std::vector<std::size_t> greedy_nms(const std::vector<Vec2>& endpoints, const st
 // all). When the centres' mass is all covered before k picks, the best remaining
 // candidates by score fill up to k with mass 0. Returns indices into endpoints, largest
 // mass first, and the masses.
+//
+// blur_m: the truth does not end on a candidate's endpoint but somewhere around it, so a
+// candidate's score is counted as spread over blur_ring(blur_m), equal shares at the
+// endpoint and on a circle of radius blur_m around it. Without it, mass just outside a
+// pick's radius counts as uncovered in full, and picks along a lane end up 2 radii apart:
+// discs that touch, with misses in the gaps beside the lane; with it, such mass is partly
+// covered and the next pick closes in.
 struct ModeChoice {
   std::vector<std::size_t> picked;
   std::vector<double> mass;
 };
 ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vector<double>& scores, std::size_t k,
-                             double radius_m);
+                             double radius_m, double blur_m = 0.0);
+
+// Offsets at which greedy_mass_cover counts a candidate's score, equal shares: (0, 0)
+// alone for blur_m = 0; else (0, 0) and 6 points on the circle of radius blur_m, 60 degrees
+// apart, starting on +x.
+std::vector<Vec2> blur_ring(double blur_m);
 
 // The K of a prediction under settings: greedy_mass_cover with predict.nms_threshold_m as
-// radius, or greedy NMS (predict.cover_mass = 0, masses = the picks' own scores).
+// radius and predict.cover_blur_m as blur, or greedy NMS (predict.cover_mass = 0, masses = the picks' own scores).
 // Probabilities are the masses renormalised over the K.
 ModeChoice select_modes(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
                         const PredictSettings& settings);

@@ -76,6 +76,9 @@ struct PredictSettings {
   // neighbourhood covers (greedy set cover, radius nms_threshold_m), or by peak score
   // (greedy NMS). See select_modes.
   bool cover_mass = true;
+  // How far around its endpoint a candidate's probability is counted as spread when mass
+  // is covered (greedy_mass_cover's blur_m). Chosen on the training split, see README.
+  double cover_blur_m = 0.75;
 
   static std::vector<ParamSpec> param_specs();
   static PredictSettings from(const ParamSet& params);

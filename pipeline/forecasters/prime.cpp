@@ -1,5 +1,6 @@
 // PRIME: the generator's feasible candidates scored by the learned evaluator, K picked by
-// greedy NMS. With no feasible candidate it falls back to constant velocity (counted).
+// select_modes (the probability-mass cover, or greedy NMS). With no feasible candidate it
+// falls back to constant velocity (counted).
 #include "baselines/baselines.h"
 #include "evaluator/evaluator.h"
 #include "pipeline/forecaster.h"
@@ -28,7 +29,7 @@ class PrimeForecaster : public Forecaster {
 }  // namespace
 
 ForecasterEntry forecaster_entry_prime() {
-  return {"prime", "the generator's candidates scored by the learned evaluator, K picked by NMS", false,
+  return {"prime", "the generator's candidates scored by the learned evaluator, K picked by the probability-mass cover (predict.cover_mass; 0: greedy NMS)", false,
           "the learned evaluator", [](const MethodModels& m) -> std::unique_ptr<Forecaster> {
             if (!m.prime) throw InputError("model", "prime needs the learned evaluator, and no model is loaded");
             return std::make_unique<PrimeForecaster>(*m.prime, m.prime_mutex);

@@ -4,6 +4,7 @@
 #include "support/test_support.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -120,6 +121,7 @@ TEST(EvaluatorMassCover, PicksWhereTheMassIsNotThePeakScore) {
 
   PredictSettings settings;
   settings.k = 2;
+  settings.cover_blur_m = 0.0;  // masses at the endpoints, as computed above
   const ModeChoice chosen = select_modes(ends, scores, settings);
   EXPECT_EQ(chosen.picked, cover.picked);
   settings.cover_mass = false;
@@ -141,6 +143,7 @@ TEST(EvaluatorMassCover, PicksTheDensestNeighbourhoodNotThePeakScore) {
 
   PredictSettings settings;  // radius: predict.nms_threshold_m = 2 m
   settings.k = 3;
+  settings.cover_blur_m = 0.0;
   const ModeChoice wide = select_modes(ends, scores, settings);
   ASSERT_EQ(wide.picked, (std::vector<std::size_t>{2, 4, 0}));
   EXPECT_NEAR(wide.mass[0], 0.80, 1e-12);
@@ -149,9 +152,86 @@ TEST(EvaluatorMassCover, PicksTheDensestNeighbourhoodNotThePeakScore) {
   EXPECT_EQ(greedy_nms(ends, scores, 3, 2.0), (std::vector<std::size_t>{0, 3, 4}));
 }
 
+// A candidate's probability in equal shares at its endpoint and at 6 points blur_m around
+// it, 60 degrees apart from +x (just the endpoint without blur): the points greedy mass
+// cover counts, by the definition in prediction.h.
+struct SpreadPoint {
+  Vec2 at;
+  double mass;
+};
+std::vector<SpreadPoint> spread(const std::vector<Vec2>& ends, const std::vector<double>& scores, double blur_m) {
+  std::vector<SpreadPoint> out;
+  for (std::size_t j = 0; j < ends.size(); ++j) {
+    if (blur_m == 0.0) {
+      out.push_back({ends[j], scores[j]});
+      continue;
+    }
+    out.push_back({ends[j], scores[j] / 7.0});
+    for (int q = 0; q < 6; ++q)
+      out.push_back({ends[j] + blur_m * Vec2(std::cos(q * M_PI / 3.0), std::sin(q * M_PI / 3.0)), scores[j] / 7.0});
+  }
+  return out;
+}
+
+TEST(EvaluatorMassCover, TheBlurRingIsTheEndpointAndSixPointsOnTheCircle) {
+  ASSERT_EQ(blur_ring(0.0), std::vector<Vec2>{Vec2::Zero()});
+  const std::vector<Vec2> ring = blur_ring(1.5);
+  ASSERT_EQ(ring.size(), 7u);
+  EXPECT_EQ(ring[0], Vec2::Zero());
+  EXPECT_NEAR((ring[1] - Vec2(1.5, 0.0)).norm(), 0.0, 1e-12);
+  for (std::size_t q = 1; q < ring.size(); ++q) {
+    EXPECT_NEAR(ring[q].norm(), 1.5, 1e-12) << q;
+    EXPECT_NEAR((ring[q] - ring[q % 6 + 1]).norm(), 1.5, 1e-12) << q;  // a hexagon: sides equal to the radius
+  }
+}
+
+// Two candidates of 0.5, 2.5 m apart, radius 2 m, blur 1 m: around the first, all of its
+// own points and one of the other's 7 ((1.5, 0), 1.5 m away) are within the radius, so its
+// neighbourhood holds 0.5 + 0.5 / 7; without blur the other lies outside in full.
+TEST(EvaluatorMassCover, ABlurredCandidateJustBeyondTheRadiusIsPartlyCovered) {
+  const std::vector<Vec2> ends = {{0, 0}, {2.5, 0}};
+  const std::vector<double> scores = {0.5, 0.5};
+  const ModeChoice sharp = greedy_mass_cover(ends, scores, 1, 2.0, 0.0);
+  ASSERT_EQ(sharp.picked, std::vector<std::size_t>{0});
+  EXPECT_NEAR(sharp.mass[0], 0.5, 1e-12);
+  const ModeChoice blurred = greedy_mass_cover(ends, scores, 2, 2.0, 1.0);
+  ASSERT_EQ(blurred.picked, (std::vector<std::size_t>{0, 1}));
+  EXPECT_NEAR(blurred.mass[0], 0.5 + 0.5 / 7.0, 1e-12);
+  EXPECT_NEAR(blurred.mass[1], 0.5 * 6.0 / 7.0, 1e-12);  // what the first left of the second
+}
+
+// Probability along a lane, peaked where the model expects the car (a Gaussian of 3 m over
+// endpoints every 0.5 m): without blur the second pick sits 4.5 m from the first, its disc
+// just clear of the first one's, and a truth between them off the centre line is missed by
+// both; counting each endpoint's mass as spread 1 m closes the second pick in to 3.5 m.
+TEST(EvaluatorMassCover, BlurClosesInThePicksAlongALane) {
+  std::vector<Vec2> ends;
+  std::vector<double> scores;
+  for (int i = -30; i <= 30; ++i) {
+    const double x = 0.5 * i;
+    ends.emplace_back(x, 0.0);
+    scores.push_back(std::exp(-0.5 * (x / 3.0) * (x / 3.0)));
+  }
+  const ModeChoice sharp = greedy_mass_cover(ends, scores, 2, 2.0, 0.0);
+  const ModeChoice blurred = greedy_mass_cover(ends, scores, 2, 2.0, 1.0);
+  ASSERT_EQ(sharp.picked.size(), 2u);
+  ASSERT_EQ(blurred.picked.size(), 2u);
+  EXPECT_EQ(ends[sharp.picked[0]], Vec2(0, 0));
+  EXPECT_EQ(ends[blurred.picked[0]], Vec2(0, 0));
+  EXPECT_DOUBLE_EQ(std::abs(ends[sharp.picked[1]].x()), 4.5);
+  EXPECT_DOUBLE_EQ(std::abs(ends[blurred.picked[1]].x()), 3.5);
+  // A truth 2.25 m along (halfway to a sharp second pick) and 1 m off the line: 2.46 m from
+  // the sharp picks on that side, 1.60 m from the blurred second pick.
+  const double side = ends[blurred.picked[1]].x() > 0 ? 1.0 : -1.0;
+  const Vec2 truth(side * 2.25, 1.0);
+  EXPECT_GT(truth.norm(), 2.0);
+  EXPECT_GT((truth - Vec2(side * 4.5, 0.0)).norm(), 2.0);
+  EXPECT_LT((truth - ends[blurred.picked[1]]).norm(), 2.0);
+}
+
 // Every pick's mass is exactly the probability within the radius of it that no earlier
-// pick covered (0 for the fill-ups); masses never grow; fewer than k only when there are
-// fewer candidates.
+// pick covered, counted over the spread points (0 for the fill-ups); masses never grow;
+// fewer than k only when there are fewer candidates. With and without blur.
 TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 200; ++trial) {
@@ -160,10 +240,12 @@ TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
     const double total = std::accumulate(scores.begin(), scores.end(), 0.0);
     for (double& x : scores) x /= total;
     const double radius = 2.0;
-    const ModeChoice c = greedy_mass_cover(ends, scores, 6, radius);
+    const double blur = trial % 2 == 0 ? 0.0 : 0.7;
+    const ModeChoice c = greedy_mass_cover(ends, scores, 6, radius, blur);
     ASSERT_EQ(c.picked.size(), std::min<std::size_t>(6, n));
     ASSERT_EQ(c.mass.size(), c.picked.size());
-    std::vector<bool> covered(n, false);
+    const std::vector<SpreadPoint> points = spread(ends, scores, blur);
+    std::vector<bool> covered(points.size(), false);
     double covered_mass = 0.0;
     for (std::size_t p = 0; p < c.picked.size(); ++p) {
       EXPECT_EQ(std::count(c.picked.begin(), c.picked.end(), c.picked[p]), 1);
@@ -171,9 +253,14 @@ TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
         EXPECT_LE(c.mass[p], c.mass[p - 1] + 1e-12);
       }
       double fresh = 0.0;
-      for (std::size_t j = 0; j < n; ++j)
-        if (!covered[j] && (ends[j] - ends[c.picked[p]]).norm() <= radius) fresh += scores[j], covered[j] = true;
-      EXPECT_NEAR(c.mass[p], fresh, 1e-12);
+      for (std::size_t j = 0; j < points.size(); ++j)
+        if (!covered[j] && (points[j].at - ends[c.picked[p]]).norm() <= radius)
+          fresh += points[j].mass, covered[j] = true;
+      // A fill-up carries no mass by definition; without blur it also covers nothing new,
+      // with blur it may reach the rim of spread points beside an earlier pick.
+      if (c.mass[p] > 0.0 || blur == 0.0) {
+        EXPECT_NEAR(c.mass[p], fresh, 1e-12) << "blur " << blur;
+      }
       covered_mass += fresh;
     }
     EXPECT_LE(covered_mass, 1.0 + 1e-9);
@@ -185,8 +272,8 @@ TEST(EvaluatorMassCover, EachMassIsTheNewlyCoveredProbability) {
     // Greedy: no candidate's neighbourhood held more uncovered mass than the first pick's.
     for (std::size_t i = 0; i < n; ++i) {
       double mass = 0.0;
-      for (std::size_t j = 0; j < n; ++j)
-        if ((ends[j] - ends[i]).norm() <= radius) mass += scores[j];
+      for (const SpreadPoint& point : points)
+        if ((point.at - ends[i]).norm() <= radius) mass += point.mass;
       EXPECT_LE(mass, c.mass[0] + 1e-12);
     }
   }
