@@ -159,7 +159,16 @@ ReferencePoint ReferencePath::at(double s) const {
   const double u = (s - a.s) / (b.s - a.s);
   ReferencePoint r;
   r.s = s;
-  r.position = a.position + u * (b.position - a.position);
+  // Position on the cubic Hermite curve between the stations with their tangents (not on the
+  // chord): the chords meet at a kink of kappa * spacing (0.04 rad at 0.15 1/m), which a car
+  // creeping a few millimetres per step drives through as a bend of tens of 1/m in the
+  // cubic-spline curvature audit; the Hermite curve is smooth (C1) with the stations'
+  // curvature to O(spacing), as the interpolated heading and kappa below say it is.
+  const double len = b.s - a.s;
+  const double u2 = u * u, u3 = u2 * u;
+  const double h_a = len * (u3 - 2.0 * u2 + u), h_b = len * (u3 - u2);
+  r.position = a.position + (3.0 * u2 - 2.0 * u3) * (b.position - a.position) +
+               Vec2(h_a * a.cos_heading + h_b * b.cos_heading, h_a * a.sin_heading + h_b * b.sin_heading);
   const double turn = u * wrap_angle(b.heading - a.heading);
   r.heading = a.heading + turn;
   r.kappa = a.kappa + u * (b.kappa - a.kappa);

@@ -21,26 +21,29 @@ using testing::straight_line;
 
 GeneratorSettings defaults() { return GeneratorSettings::from(default_params()); }
 
-// A left-turn lane: straight along +x to x = 10, then a quarter circle of radius 8 to the
-// left (centre (10, 8)), then straight along +y. Road surface everywhere around.
-std::shared_ptr<const LaneMap> left_turn_map() {
+// A left-turn lane: straight along +x to x = 10, then a quarter circle of radius R to the
+// left (centre (10, R)), then straight along +y. Road surface everywhere around.
+std::shared_ptr<const LaneMap> left_turn_map(double R = 8.0) {
   Polyline line = straight_line({-60, 0}, {10, 0});
-  Polyline turn = arc(8.0, -0.5 * std::numbers::pi, 0.0);
-  for (Vec2& p : turn) p += Vec2(10.0, 8.0);
+  Polyline turn = arc(R, -0.5 * std::numbers::pi, 0.0);
+  for (Vec2& p : turn) p += Vec2(10.0, R);
   line.insert(line.end(), turn.begin() + 1, turn.end());
-  const Polyline up = straight_line({18, 8}, {18, 80});
+  const Polyline up = straight_line({10 + R, R}, {10 + R, 80});
   line.insert(line.end(), up.begin() + 1, up.end());
   return std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, line)},
                                          std::vector<DrivableArea>{{1, {{-70, -30}, {60, -30}, {60, 90}, {-70, 90}}}});
 }
 
-// A car at 5 m/s along +x that, at t0 (x = 8, just before the turn), brakes at 4 m/s^2 and
-// stops straight ahead 3.1 m on: it pulls into the intersection and waits there to turn,
-// as the drivers at the German inD intersection do. The lane bends away under it.
+// A car at 5 m/s along +x that, at t0 (x = 8, just before a tight turn of radius 4 m),
+// brakes at 1.5 m/s^2 and rolls on straight ahead 8 m to walking pace: it pulls deep into
+// the intersection to wait there, as the drivers at the German inD intersection do. The
+// lane bends away under it. (With the turn's radius 8 m, or a shorter stop, the lane's own
+// candidates reach such a stop: they hold an offset of up to d_lane / 2 and bend within the
+// limits, once the reference path is smooth between its stations.)
 Scene waiting_to_turn() {
   double x = 8.0 - 5.0 * 1.9, v = 5.0;
-  return testing::scene_with_target(left_turn_map(), [&](std::size_t k) {
-    if (k > 19) v = std::max(0.0, v - 0.4);
+  return testing::scene_with_target(left_turn_map(4.0), [&](std::size_t k) {
+    if (k > 19) v = std::max(0.0, v - 0.15);
     if (k > 0) x += (k > 19 ? v : 5.0) * 0.1;
     return testing::TargetStep{Vec2(x, 0.0), 0.0, Vec2(v, 0.0)};
   });
@@ -55,8 +58,8 @@ TEST(StateBesideLanes, ACarWaitingInsideTheIntersectionIsCoveredByItsOwnHeading)
   EXPECT_FALSE(without.uses_state_fallback());
   const auto missed = oracle(without, scene, sample_at_19());
   ASSERT_TRUE(missed);
-  // On the turning lane alone the stop straight ahead is not drivable within the limits: a
-  // profile must align with the lane by its end, over three metres.
+  // On the turning lane alone the stop straight ahead is out of reach: a profile must align
+  // with the lane by its end, and 8 m on the lane has turned away by more than 90 degrees.
   EXPECT_GT(missed->fde, 1.0);
   EXPECT_FALSE(without.truth.rejected());  // the constraints do not reject what it did
 

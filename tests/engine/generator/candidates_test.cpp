@@ -100,7 +100,11 @@ TEST(Candidates, VerdictsAgreeWithTheStatesMadeOnFirstRead) {
   settings.sampling.state_fallback = false;
   std::vector<Candidate> kept;
   std::size_t spline_only = 0;
-  {
+  // The paper's limit, and limits inside the range the candidates bend at (1/14.5 to 1/9.5
+  // on the bend, more where they move across it), where the spline through the positions
+  // and the states' own curvature fall on either side of the limit for some candidates.
+  for (const double limit : {0.33, 0.09, 0.1, 0.11, 0.12, 0.13, 0.14}) {
+    settings.constraints.max_curvature = limit;
     const CandidateSet set = generate_candidates(scene, sample_at_19(), settings);
     ASSERT_FALSE(set.feasible.empty()) << set.failure;
     ASSERT_FALSE(set.rejected.empty());
@@ -132,13 +136,13 @@ TEST(Candidates, VerdictsAgreeWithTheStatesMadeOnFirstRead) {
         ++spline_only;
       }
     }
-    kept = {set.feasible.front(), set.rejected.back()};
+    if (limit == 0.33) kept = {set.feasible.front(), set.rejected.back()};
   }
   // The set is gone; the copies' states are not.
   EXPECT_EQ(kept[0].states.size(), 30u);
   EXPECT_NEAR(kept[0].states.back().t, 3.0, 1e-9);
   EXPECT_TRUE(std::isfinite(kept[1].states.back().position.x()));
-  EXPECT_GT(spline_only, 0u) << "the bend should give candidates that only the spline check rejects";
+  EXPECT_GT(spline_only, 0u) << "near a limit some candidates should be rejected by the spline check alone";
   std::printf("[ info ] candidates rejected by the spline check alone: %zu\n", spline_only);
 }
 
