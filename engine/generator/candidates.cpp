@@ -226,11 +226,13 @@ class PathSampling final : public StateBlock {
 };
 
 // The curvature check measures a candidate as the benchmark's audit will: the cubic spline
-// through its positions at the benchmark's steps (`audit_dt`), so that between steps and at
-// low speed the generator is never more lenient than the audit. Positions are linear in the
-// end offset (p = u + d_j w), and so are the spline's derivatives: two spline solves per
-// longitudinal profile give every lateral profile's, and the check itself needs neither a
-// square root nor a division (kappa > limit <=> cross^2 > limit^2 |r'|^6).
+// through its positions at the benchmark's steps (`audit_dt`), parametrised by chord length
+// (spline_first_over in feasibility.h), so that between steps and at low speed the
+// generator is never more lenient than the audit. Positions are linear in the end offset
+// (p = u + d_j w): u and w are made once per longitudinal profile. The splines of all its
+// lateral profiles are then solved together, the first time one of them gets this far: the
+// same arithmetic as spline_first_over, offset by offset, but the offsets' independent
+// divisions overlap instead of waiting on each other along one tridiagonal solve.
 struct SplineCheck {
   double audit_dt = 0.1;
   std::size_t audit_steps = 0;
@@ -240,23 +242,27 @@ struct SplineCheck {
     double w = 0.0;
   };
   std::vector<Tap> taps;
-  std::vector<Vec2> u, w, step_u, step_w;
-  SplineFactors factors{};  // {} (direct-initialized): clang 14 refuses the explicit constructor where an aggregate initializer omits this member
-  // Derivatives at the knots of the spline through u (base) and w (per metre of offset).
-  std::vector<double> dux, duy, mux, muy, dwx, dwy, mwx, mwy;
-  std::size_t profile = SIZE_MAX;  // longitudinal profile they were made for
+  std::vector<Vec2> u, w, step_u, step_w, points;
+  // Per (knot m, offset j) at m * offsets + j: positions, chords, slopes, Thomas factors,
+  // second derivatives.
+  std::vector<double> px, py, h, dx, dy, cp, mx, my;
+  std::vector<int> first;  // per offset: first knot over the limit, -1 if none
+  SplineScratch scratch;
+  std::size_t profile = SIZE_MAX;  // longitudinal profile `first` was made for
 
-  void resize(std::size_t steps) {
-    for (auto* v : {&u, &w}) v->resize(audit_steps);
+  void resize(std::size_t steps, std::size_t offsets) {
+    for (auto* v : {&u, &w, &points}) v->resize(audit_steps);
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
-    for (auto* v : {&dux, &duy, &mux, &muy, &dwx, &dwy, &mwx, &mwy}) v->resize(audit_steps);
-    factors = SplineFactors(audit_steps);
+    for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * offsets);
+    first.resize(offsets);
+    scratch.reserve(audit_steps);
   }
 
-  void prepare(const PathSampling& ps, std::size_t i) {
+  // The first knot over `limit` of every lateral profile on longitudinal profile i.
+  void prepare(const PathSampling& ps, std::size_t i, double limit) {
     if (profile == i) return;
     profile = i;
-    const std::size_t n = audit_steps;
+    const std::size_t n = audit_steps, K = ps.offsets;
     for (std::size_t k = 0; k < ps.steps; ++k) {
       const ReferencePoint& r = ps.ref[i * ps.steps + k];
       const LateralBasis& b = ps.basis(i, k);
@@ -274,27 +280,106 @@ struct SplineCheck {
         w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
       }
     }
-    spline_second_derivatives(u.data(), n, mux.data(), muy.data(), factors);
-    spline_second_derivatives(w.data(), n, mwx.data(), mwy.data(), factors);
-    for (std::size_t m = 0; m < n; ++m) {
-      const Vec2 du = spline_first_derivative(u.data(), mux.data(), muy.data(), n, m);
-      const Vec2 dw = spline_first_derivative(w.data(), mwx.data(), mwy.data(), n, m);
-      dux[m] = du.x(), duy[m] = du.y(), dwx[m] = dw.x(), dwy[m] = dw.y();
+    // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
+    double* __restrict PX = px.data();
+    double* __restrict PY = py.data();
+    double* __restrict H = h.data();
+    double* __restrict DX = dx.data();
+    double* __restrict DY = dy.data();
+    double* __restrict CP = cp.data();
+    double* __restrict MX = mx.data();
+    double* __restrict MY = my.data();
+    int* __restrict FIRST = first.data();
+    // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
+    // points out: those are solved one by one.
+    for (std::size_t j = 0; j < K; ++j) {
+      const double e = ps.end_offsets[j];
+      bool distinct = n >= 5;
+      for (std::size_t m = 0; m < n; ++m) {
+        const Vec2 p = u[m] + e * w[m];
+        PX[m * K + j] = p.x(), PY[m * K + j] = p.y();
+        if (m > 0) {
+          const double ex = p.x() - PX[(m - 1) * K + j], ey = p.y() - PY[(m - 1) * K + j];
+          distinct = distinct && !(ex * ex + ey * ey < kSplineMinChord * kSplineMinChord);
+        }
+      }
+      FIRST[j] = distinct ? -2 : -3;  // -2: solved below; -3: one by one
     }
-  }
-
-  // The first knot whose curvature exceeds the limit for end offset e, or -1.
-  int first_over(double e, double limit) const {
+    for (std::size_t m = 0; m + 1 < n; ++m)
+      for (std::size_t j = 0; j < K; ++j) {
+        const std::size_t a = m * K + j, b = a + K;
+        const double sx = PX[b] - PX[a], sy = PY[b] - PY[a];
+        const double q = sx * sx + sy * sy;
+        const double inv = 1.0 / std::sqrt(q);
+        H[a] = q * inv;
+        DX[a] = sx * inv, DY[a] = sy * inv;
+      }
+    if (n >= 5) {
+      for (std::size_t j = 0; j < K; ++j) {  // row 1
+        const double h0 = H[j], h1 = H[K + j];
+        const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
+        CP[K + j] = (h1 - h0) * (h1 + h0) / h1 * inv;
+        MX[K + j] = 6.0 * (DX[K + j] - DX[j]) * inv;
+        MY[K + j] = 6.0 * (DY[K + j] - DY[j]) * inv;
+      }
+      for (std::size_t m = 2; m + 2 < n; ++m)
+      for (std::size_t j = 0; j < K; ++j) {
+          const std::size_t c = m * K + j, l = c - K;
+          const double inv = 1.0 / (2.0 * (H[l] + H[c]) - H[l] * CP[l]);
+          CP[c] = H[c] * inv;
+          MX[c] = (6.0 * (DX[c] - DX[l]) - H[l] * MX[l]) * inv;
+          MY[c] = (6.0 * (DY[c] - DY[l]) - H[l] * MY[l]) * inv;
+        }
+      for (std::size_t j = 0; j < K; ++j) {  // row n-2, the back substitution, the ends
+        const std::size_t c = (n - 2) * K + j, l = c - K;
+        const double a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
+        const double lo = (a - b) * (a + b) / a;
+        const double inv = 1.0 / ((a + b) * (2.0 * a + b) / a - lo * CP[l]);
+        MX[c] = (6.0 * (DX[c] - DX[l]) - lo * MX[l]) * inv;
+        MY[c] = (6.0 * (DY[c] - DY[l]) - lo * MY[l]) * inv;
+      }
+      for (std::size_t m = n - 2; m-- > 1;)
+      for (std::size_t j = 0; j < K; ++j) {
+          const std::size_t c = m * K + j;
+          MX[c] -= CP[c] * MX[c + K];
+          MY[c] -= CP[c] * MY[c + K];
+        }
+      for (std::size_t j = 0; j < K; ++j) {
+        const double h0 = H[j], h1 = H[K + j], a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
+        MX[j] = ((h0 + h1) * MX[K + j] - h0 * MX[2 * K + j]) / h1;
+        MY[j] = ((h0 + h1) * MY[K + j] - h0 * MY[2 * K + j]) / h1;
+        const std::size_t e = (n - 1) * K + j;
+        MX[e] = ((a + b) * MX[e - K] - b * MX[e - 2 * K]) / a;
+        MY[e] = ((a + b) * MY[e - K] - b * MY[e - 2 * K]) / a;
+      }
+    }
     const double limit2 = limit * limit;
-    for (std::size_t m = 0; m < audit_steps; ++m) {
-      const double dx = dux[m] + e * dwx[m], dy = duy[m] + e * dwy[m];
-      const double mx = mux[m] + e * mwx[m], my = muy[m] + e * mwy[m];
-      const double speed2 = dx * dx + dy * dy;
-      if (speed2 < kSplineMinSpeed2) continue;
-      const double cross = dx * my - dy * mx;
-      if (cross * cross > limit2 * speed2 * speed2 * speed2) return static_cast<int>(m);
+    for (std::size_t j = 0; j < K; ++j) {
+      if (FIRST[j] == -3) {
+        for (std::size_t m = 0; m < n; ++m) points[m] = Vec2(PX[m * K + j], PY[m * K + j]);
+        FIRST[j] = spline_first_over(points.data(), n, limit, scratch);
+        continue;
+      }
+      FIRST[j] = -1;
+      for (std::size_t m = 0; m < n; ++m) {
+        const std::size_t c = m * K + j;
+        double tx, ty;  // the spline's tangent at knot m
+        if (m + 1 < n) {
+          tx = DX[c] - H[c] * (2.0 * MX[c] + MX[c + K]) / 6.0;
+          ty = DY[c] - H[c] * (2.0 * MY[c] + MY[c + K]) / 6.0;
+        } else {
+          tx = DX[c - K] + H[c - K] * (MX[c - K] + 2.0 * MX[c]) / 6.0;
+          ty = DY[c - K] + H[c - K] * (MY[c - K] + 2.0 * MY[c]) / 6.0;
+        }
+        const double speed2 = tx * tx + ty * ty;
+        if (!(speed2 > 1e-12)) continue;
+        const double cross = tx * MY[c] - ty * MX[c];
+        if (cross * cross > limit2 * speed2 * speed2 * speed2) {
+          FIRST[j] = static_cast<int>(m);
+          break;
+        }
+      }
     }
-    return -1;
   }
 };
 
@@ -385,8 +470,8 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
   }
   SplineCheck& spline = ctx.spline;
   if (spline.audit_steps < 3) return;
-  spline.prepare(ps, i);
-  const int knot = spline.first_over(e, cs.max_curvature);
+  spline.prepare(ps, i, cs.max_curvature);
+  const int knot = spline.first[c.offset_index];
   if (knot < 0) return;
   // Reported at the candidate's own step nearest to the first knot over the limit.
   const double t = spline.audit_dt * static_cast<double>(knot + 1);
@@ -583,7 +668,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   spline.audit_dt = scene.dt;
   spline.audit_steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / scene.dt)));
   spline.same_grid = std::abs(scene.dt - sp.dt) < 1e-9 && spline.audit_steps == steps;
-  spline.resize(steps);
+  spline.resize(steps, sp.offset_count);
   // The audit grid read off the candidate's states as position_at (coverage.h) reads them.
   spline.taps.resize(spline.audit_steps);
   for (std::size_t m = 0; m < spline.audit_steps; ++m) {

@@ -25,116 +25,107 @@ std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSa
   return boxes;
 }
 
-void spline_second_derivatives(const Vec2* p, std::size_t n, double* mx, double* my, double* cp) {
-  if (n < 3) {
-    for (std::size_t i = 0; i < n; ++i) mx[i] = my[i] = 0.0;
-    return;
-  }
-  auto rx = [&](std::size_t i) { return 6.0 * (p[i + 1].x() - 2.0 * p[i].x() + p[i - 1].x()); };
-  auto ry = [&](std::size_t i) { return 6.0 * (p[i + 1].y() - 2.0 * p[i].y() + p[i - 1].y()); };
-  if (n == 3) {
-    // One parabola through the three points: equal second derivatives.
-    mx[0] = mx[1] = mx[2] = rx(1) / 6.0;
-    my[0] = my[1] = my[2] = ry(1) / 6.0;
-    return;
-  }
-  mx[1] = rx(1) / 6.0;
-  my[1] = ry(1) / 6.0;
-  mx[n - 2] = rx(n - 2) / 6.0;
-  my[n - 2] = ry(n - 2) / 6.0;
-  // Rows 2 .. n-3: M_{i-1} + 4 M_i + M_{i+1} = r_i with M_1 and M_{n-2} known (Thomas
-  // algorithm, cp the modified upper diagonal).
-  if (n > 4) {
-    const std::size_t lo = 2, hi = n - 3;
-    for (std::size_t i = lo; i <= hi; ++i) {
-      double bx = rx(i), by = ry(i);
-      if (i == lo) bx -= mx[1], by -= my[1];
-      if (i == hi) bx -= mx[n - 2], by -= my[n - 2];
-      const double up = i == hi ? 0.0 : 1.0;
-      if (i == lo) {
-        cp[i] = up / 4.0;
-        mx[i] = bx / 4.0;
-        my[i] = by / 4.0;
-      } else {
-        const double denom = 4.0 - cp[i - 1];
-        cp[i] = up / denom;
-        mx[i] = (bx - mx[i - 1]) / denom;
-        my[i] = (by - my[i - 1]) / denom;
-      }
-    }
-    for (std::size_t i = hi; i-- > lo;) {
-      mx[i] -= cp[i] * mx[i + 1];
-      my[i] -= cp[i] * my[i + 1];
-    }
-  }
-  mx[0] = 2.0 * mx[1] - mx[2];
-  my[0] = 2.0 * my[1] - my[2];
-  mx[n - 1] = 2.0 * mx[n - 2] - mx[n - 3];
-  my[n - 1] = 2.0 * my[n - 2] - my[n - 3];
+void SplineScratch::reserve(std::size_t n) {
+  for (auto* v : {&points, &slope, &second}) v->resize(n);
+  for (auto* v : {&chord, &cp}) v->resize(n);
+  index.resize(n);
 }
 
-SplineFactors::SplineFactors(std::size_t n) : cp(n, 0.0), inv_denom(n, 0.0) {
-  if (n <= 4) return;
-  const std::size_t lo = 2, hi = n - 3;
-  for (std::size_t i = lo; i <= hi; ++i) {
-    const double up = i == hi ? 0.0 : 1.0;
-    const double denom = i == lo ? 4.0 : 4.0 - cp[i - 1];
-    inv_denom[i] = 1.0 / denom;
-    cp[i] = up * inv_denom[i];
-  }
-}
+namespace {
 
-void spline_second_derivatives(const Vec2* p, std::size_t n, double* mx, double* my, const SplineFactors& f) {
-  if (n < 5) {
-    std::vector<double> cp(n);
-    spline_second_derivatives(p, n, mx, my, cp.data());
-    return;
-  }
-  auto rx = [&](std::size_t i) { return 6.0 * (p[i + 1].x() - 2.0 * p[i].x() + p[i - 1].x()); };
-  auto ry = [&](std::size_t i) { return 6.0 * (p[i + 1].y() - 2.0 * p[i].y() + p[i - 1].y()); };
-  mx[1] = rx(1) / 6.0;
-  my[1] = ry(1) / 6.0;
-  mx[n - 2] = rx(n - 2) / 6.0;
-  my[n - 2] = ry(n - 2) / 6.0;
-  const std::size_t lo = 2, hi = n - 3;
-  for (std::size_t i = lo; i <= hi; ++i) {
-    double bx = rx(i), by = ry(i);
-    if (i == lo) bx -= mx[1], by -= my[1];
-    if (i == hi) bx -= mx[n - 2], by -= my[n - 2];
-    if (i == lo) {
-      mx[i] = bx * f.inv_denom[i];
-      my[i] = by * f.inv_denom[i];
-    } else {
-      mx[i] = (bx - mx[i - 1]) * f.inv_denom[i];
-      my[i] = (by - my[i - 1]) * f.inv_denom[i];
-    }
-  }
-  for (std::size_t i = hi; i-- > lo;) {
-    mx[i] -= f.cp[i] * mx[i + 1];
-    my[i] -= f.cp[i] * my[i + 1];
-  }
-  mx[0] = 2.0 * mx[1] - mx[2];
-  my[0] = 2.0 * my[1] - my[2];
-  mx[n - 1] = 2.0 * mx[n - 2] - mx[n - 3];
-  my[n - 1] = 2.0 * my[n - 2] - my[n - 3];
-}
-
-void spline_curvature(const Vec2* p, std::size_t n, double* kappa, double* scratch) {
-  for (std::size_t i = 0; i < n; ++i) kappa[i] = 0.0;
-  if (n < 3) return;
-  double* mx = scratch;
-  double* my = scratch + n;
-  spline_second_derivatives(p, n, mx, my, scratch + 2 * n);
+// The spline of spline_curvature: the kept points, their chords and slopes, and the second
+// derivatives at the knots, in `w`; returns how many points are kept.
+std::size_t solve_chordal_spline(const Vec2* p, std::size_t n, SplineScratch& w) {
+  if (w.points.size() < n) w.reserve(n);
+  Vec2* q = w.points.data();
+  std::size_t m = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 d = spline_first_derivative(p, mx, my, n, i);
-    const double speed2 = d.squaredNorm();
-    if (speed2 < kSplineMinSpeed2) continue;
-    kappa[i] = std::abs(d.x() * my[i] - d.y() * mx[i]) / (speed2 * std::sqrt(speed2));
+    if (m > 0 && (p[i] - q[m - 1]).squaredNorm() < kSplineMinChord * kSplineMinChord) continue;
+    q[m] = p[i];
+    w.index[m++] = i;
+  }
+  if (m < 3) return m;
+  double* h = w.chord.data();
+  Vec2* D = w.slope.data();  // (q[j+1] - q[j]) / h[j]
+  Vec2* M = w.second.data();
+  for (std::size_t j = 0; j + 1 < m; ++j) {
+    const Vec2 step = q[j + 1] - q[j];
+    const double inv = 1.0 / std::sqrt(step.squaredNorm());
+    h[j] = step.squaredNorm() * inv;
+    D[j] = step * inv;
+  }
+  if (m == 3) {
+    // Not-a-knot at both ends of three points: one parabola through them.
+    M[0] = M[1] = M[2] = 2.0 * (D[1] - D[0]) / (h[0] + h[1]);
+    return m;
+  }
+  // Rows 1 .. m-2: h[j-1] M[j-1] + 2 (h[j-1] + h[j]) M[j] + h[j] M[j+1] = 6 (D[j] - D[j-1]);
+  // not-a-knot (third derivative continuous across knots 1 and m-2) gives
+  // M[0] = ((h0 + h1) M1 - h0 M2) / h1 and the like at the end, substituted into rows 1
+  // and m-2, which stay diagonally dominant; then the Thomas algorithm.
+  const double h0 = h[0], h1 = h[1], a = h[m - 3], b = h[m - 2];
+  double* cp = w.cp.data();
+  {
+    const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
+    cp[1] = (h1 - h0) * (h1 + h0) / h1 * inv;
+    M[1] = 6.0 * (D[1] - D[0]) * inv;
+  }
+  for (std::size_t j = 2; j + 2 < m; ++j) {
+    const double inv = 1.0 / (2.0 * (h[j - 1] + h[j]) - h[j - 1] * cp[j - 1]);
+    cp[j] = h[j] * inv;
+    M[j] = (6.0 * (D[j] - D[j - 1]) - h[j - 1] * M[j - 1]) * inv;
+  }
+  {
+    const std::size_t j = m - 2;
+    const double lo = (a - b) * (a + b) / a;
+    const double inv = 1.0 / ((a + b) * (2.0 * a + b) / a - lo * cp[j - 1]);
+    M[j] = (6.0 * (D[j] - D[j - 1]) - lo * M[j - 1]) * inv;
+  }
+  for (std::size_t j = m - 2; j-- > 1;) M[j] -= cp[j] * M[j + 1];
+  M[0] = ((h0 + h1) * M[1] - h0 * M[2]) / h1;
+  M[m - 1] = ((a + b) * M[m - 2] - b * M[m - 3]) / a;
+  return m;
+}
+
+// First derivative of the spline at kept knot j.
+inline Vec2 chordal_tangent(const SplineScratch& w, std::size_t m, std::size_t j) {
+  const double* h = w.chord.data();
+  const Vec2* D = w.slope.data();
+  const Vec2* M = w.second.data();
+  return j + 1 < m ? Vec2(D[j] - h[j] * (2.0 * M[j] + M[j + 1]) / 6.0) : Vec2(D[j - 1] + h[j - 1] * (M[j - 1] + 2.0 * M[j]) / 6.0);
+}
+
+}  // namespace
+
+void spline_curvature(const Vec2* p, std::size_t n, double* kappa, SplineScratch& w) {
+  for (std::size_t i = 0; i < n; ++i) kappa[i] = 0.0;
+  const std::size_t m = solve_chordal_spline(p, n, w);
+  if (m < 3) return;
+  for (std::size_t j = 0; j < m; ++j) {
+    const Vec2 d1 = chordal_tangent(w, m, j);
+    const Vec2& dd = w.second[j];
+    const double speed2 = d1.squaredNorm();
+    if (!(speed2 > 1e-12)) continue;
+    kappa[w.index[j]] = std::abs(d1.x() * dd.y() - d1.y() * dd.x()) / (speed2 * std::sqrt(speed2));
   }
 }
 
-SplineCurvatureMax max_spline_curvature_of(const Vec2* points, std::size_t n, double* scratch) {
-  double* kappa = scratch + 3 * n;
+int spline_first_over(const Vec2* p, std::size_t n, double limit, SplineScratch& w) {
+  const std::size_t m = solve_chordal_spline(p, n, w);
+  if (m < 3) return -1;
+  const double limit2 = limit * limit;
+  for (std::size_t j = 0; j < m; ++j) {
+    const Vec2 d1 = chordal_tangent(w, m, j);
+    const Vec2& dd = w.second[j];
+    const double speed2 = d1.squaredNorm();
+    if (!(speed2 > 1e-12)) continue;
+    const double cross = d1.x() * dd.y() - d1.y() * dd.x();
+    if (cross * cross > limit2 * speed2 * speed2 * speed2) return static_cast<int>(w.index[j]);
+  }
+  return -1;
+}
+
+SplineCurvatureMax max_spline_curvature_of(const Vec2* points, std::size_t n, SplineScratch& scratch, double* kappa) {
   spline_curvature(points, n, kappa, scratch);
   SplineCurvatureMax out;
   for (std::size_t i = 0; i < n; ++i)

@@ -38,42 +38,32 @@ inline bool off_mapped_road(const LaneMap& map, const Vec2& p) {
 // over the whole history), never the target itself.
 std::vector<ObstacleBox> static_obstacles(const Scene& scene, const PredictionSample& sample, const ConstraintSettings& c);
 
-// Curvature of the cubic spline through the points parametrised by index (not-a-knot ends),
-// at every knot, exactly as the benchmark's infeasibility audit (max_spline_curvature in
-// metrics/forecast_metrics.h) computes it, but in O(n) without allocating: with unit knot
-// spacing the not-a-knot rows give M_1 = r_1 / 6 and M_{n-2} = r_{n-2} / 6 directly and
-// leave a tridiagonal system in between. Knots where the spline moves less than 1e-3 per
-// step have no defined curvature (0 here, skipped by the audit too). Writes n values into
-// `kappa`; `scratch` must hold 3 n doubles.
-void spline_curvature(const Vec2* points, std::size_t n, double* kappa, double* scratch);
-
-// The pieces of that computation, for checks that combine splines: the spline is linear in
-// its points, so the derivatives of a weighted sum of point sets are the same sum of theirs.
-// Second derivatives (mx, my) at the n knots; `cp` is scratch for n doubles.
-void spline_second_derivatives(const Vec2* points, std::size_t n, double* mx, double* my, double* cp);
-// The Thomas algorithm's factors of that system depend on n alone: made once, they turn every
-// further solve into multiply-adds (the same solution up to rounding).
-struct SplineFactors {
-  std::vector<double> cp, inv_denom;
-  explicit SplineFactors(std::size_t n = 0);
+// Curvature of the cubic spline through the points parametrised by chord length (the
+// distance between consecutive points; not-a-knot ends), at every point, exactly as the
+// benchmark's infeasibility audit (max_spline_curvature in metrics/forecast_metrics.h)
+// computes it, but in O(n) without allocating once `scratch` has grown to n. Curvature is a
+// property of the path: parametrised by time, a spline through a car pulling away from rest
+// (steps growing as t^2) reads several times the path's curvature at its first knot, on a
+// circle as on any bend, however small the steps. A point within kSplineMinChord of the
+// last one kept adds no path (a car standing still) and is left out; those get 0, as do all
+// points when fewer than three are kept. Writes n values into `kappa`.
+constexpr double kSplineMinChord = 1e-3;
+struct SplineScratch {
+  std::vector<Vec2> points, slope, second;  // kept points, chord slopes, second derivatives
+  std::vector<double> chord, cp;
+  std::vector<std::size_t> index;  // of each kept point in the input
+  void reserve(std::size_t n);  // room for n points (grown on demand)
 };
-void spline_second_derivatives(const Vec2* points, std::size_t n, double* mx, double* my, const SplineFactors& f);
-// Squared first derivative below which a knot has no defined curvature (1e-3 per step).
-constexpr double kSplineMinSpeed2 = 1e-6;
-// First derivative at knot i from the points and the second derivatives.
-inline Vec2 spline_first_derivative(const Vec2* p, const double* mx, const double* my, std::size_t n, std::size_t i) {
-  if (i + 1 < n)
-    return {p[i + 1].x() - p[i].x() - (2.0 * mx[i] + mx[i + 1]) / 6.0,
-            p[i + 1].y() - p[i].y() - (2.0 * my[i] + my[i + 1]) / 6.0};
-  return {p[i].x() - p[i - 1].x() + (mx[i - 1] + 2.0 * mx[i]) / 6.0,
-          p[i].y() - p[i - 1].y() + (my[i - 1] + 2.0 * my[i]) / 6.0};
-}
+void spline_curvature(const Vec2* points, std::size_t n, double* kappa, SplineScratch& scratch);
+// The first point whose curvature there exceeds `limit`, or -1 (compared squared, without a
+// root or a division per point).
+int spline_first_over(const Vec2* points, std::size_t n, double limit, SplineScratch& scratch);
 
-// The largest of those, with its knot (-1 if none is defined); `scratch` holds 4 n doubles.
+// The largest of those, with its point (-1 if none is defined).
 struct SplineCurvatureMax {
   double kappa = 0.0;
   int knot = -1;
 };
-SplineCurvatureMax max_spline_curvature_of(const Vec2* points, std::size_t n, double* scratch);
+SplineCurvatureMax max_spline_curvature_of(const Vec2* points, std::size_t n, SplineScratch& scratch, double* kappa);
 
 }  // namespace prime

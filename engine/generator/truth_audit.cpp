@@ -76,9 +76,9 @@ TruthAudit audit_truth(const Scene& scene, const PredictionSample& sample, const
   // the smoothed track's second differences are of the order of the noise, and the measured
   // curvature (noise / step^2: tens to hundreds of 1/m for a car creeping at a light) says
   // nothing of what the driver steered; the generator plans such motion on the path, d(s).
-  std::vector<double> scratch(4 * n);
+  SplineScratch scratch;
   std::vector<double> kappa(n);
-  spline_curvature(positions.data(), n, kappa.data(), scratch.data());
+  spline_curvature(positions.data(), n, kappa.data(), scratch);
   const double min_step = settings.kalman.position_noise;
   for (std::size_t m = 0; m < n; ++m)
     if (kappa[m] > cs.max_curvature && smooth.velocity[at(m + 1)].norm() * dt >= min_step)

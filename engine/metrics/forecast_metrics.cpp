@@ -121,24 +121,33 @@ MetricTotals MetricTotals::mean() const {
   return out;
 }
 
-double max_spline_curvature(const Polyline& pts) {
+double max_spline_curvature(const Polyline& trajectory) {
+  // The path: a point within 1e-3 m of the last one kept adds none (a car standing still).
+  Polyline pts;
+  for (const Vec2& p : trajectory)
+    if (pts.empty() || (p - pts.back()).norm() >= 1e-3) pts.push_back(p);
   const std::size_t n = pts.size();
   if (n < 3) return 0.0;
-  // Cubic spline per coordinate with unit knot spacing and not-a-knot ends (scipy's
-  // CubicSpline default): interior rows M[i-1] + 4 M[i] + M[i+1] = 6 (y[i+1] - 2 y[i] + y[i-1]),
-  // end rows M[0] - 2 M[1] + M[2] = 0 (continuous third derivative at the second knot).
+  // Cubic spline per coordinate over the chord-length knots t_i (t_{i+1} - t_i = h_i, the
+  // distance between the points) with not-a-knot ends (scipy's CubicSpline default, given
+  // those knots): rows h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} =
+  // 6 (slope_i - slope_{i-1}), end rows h_1 (M_1 - M_0) = h_0 (M_2 - M_1) (continuous third
+  // derivative at the second knot) and the like at the end. Parametrised by index (time)
+  // instead, a car pulling away from rest, its steps growing as t^2, reads several times its
+  // path's curvature at the first knot on any bend, however small the steps.
   // Natural ends (M = 0) would bend the curve wrongly near both ends: +27 % on a circle.
   const auto N = static_cast<Eigen::Index>(n);
+  std::vector<double> h(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) h[i] = (pts[i + 1] - pts[i]).norm();
+  auto slope = [&](std::size_t i) -> Vec2 { return (pts[i + 1] - pts[i]) / h[i]; };
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
-  Eigen::MatrixXd rhs(N, 2);
-  A(0, 0) = 1.0, A(0, 1) = -2.0, A(0, 2) = 1.0;
-  A(N - 1, N - 3) = 1.0, A(N - 1, N - 2) = -2.0, A(N - 1, N - 1) = 1.0;
-  rhs.row(0).setZero();
-  rhs.row(N - 1).setZero();
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(N, 2);
+  A(0, 0) = -h[1], A(0, 1) = h[0] + h[1], A(0, 2) = -h[0];
+  A(N - 1, N - 3) = -h[n - 2], A(N - 1, N - 2) = h[n - 3] + h[n - 2], A(N - 1, N - 1) = -h[n - 3];
   for (Eigen::Index i = 1; i + 1 < N; ++i) {
-    A(i, i - 1) = 1.0, A(i, i) = 4.0, A(i, i + 1) = 1.0;
     const auto k = static_cast<std::size_t>(i);
-    rhs.row(i) = 6.0 * (pts[k + 1] - 2.0 * pts[k] + pts[k - 1]).transpose();
+    A(i, i - 1) = h[k - 1], A(i, i) = 2.0 * (h[k - 1] + h[k]), A(i, i + 1) = h[k];
+    rhs.row(i) = 6.0 * (slope(k) - slope(k - 1)).transpose();
   }
   if (n == 3) {  // not-a-knot on three points: one parabola through all
     A.row(0) << 1.0, -1.0, 0.0;
@@ -150,10 +159,10 @@ double max_spline_curvature(const Polyline& pts) {
     // First derivative at knot i from the segment starting there (or ending, at the last).
     const auto r = static_cast<Eigen::Index>(i);
     Vec2 d1;
-    if (i + 1 < n) d1 = pts[i + 1] - pts[i] - (2.0 * M.row(r) + M.row(r + 1)).transpose() / 6.0;
-    else d1 = pts[i] - pts[i - 1] + (M.row(r - 1) + 2.0 * M.row(r)).transpose() / 6.0;
+    if (i + 1 < n) d1 = slope(i) - h[i] * (2.0 * M.row(r) + M.row(r + 1)).transpose() / 6.0;
+    else d1 = slope(i - 1) + h[i - 1] * (M.row(r - 1) + 2.0 * M.row(r)).transpose() / 6.0;
     const double speed = d1.norm();
-    if (speed < 1e-3) continue;
+    if (!(speed > 1e-6)) continue;
     worst = std::max(worst, std::abs(d1.x() * M(r, 1) - d1.y() * M(r, 0)) / (speed * speed * speed));
   }
   return worst;

@@ -60,9 +60,9 @@ struct MetricTotals {
   MetricTotals mean() const;  // sums -> means
 };
 
-// Largest |curvature| of the cubic spline (not-a-knot ends) through the points,
-// parametrised by index, i.e. time, evaluated at every point; points where the spline barely moves
-// (speed below 1e-3 per step) have no defined curvature and are skipped.
+// Largest |curvature| of the cubic spline (not-a-knot ends) through the points, parametrised by
+// chord length (curvature is a property of the path, not of the speed along it), at every point;
+// a point within 1e-3 m of the previous one kept (a vehicle standing still) is left out.
 double max_spline_curvature(const Polyline& trajectory);
 bool is_infeasible(const Polyline& trajectory, const MetricSettings& settings = {});
 

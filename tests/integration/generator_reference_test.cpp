@@ -161,8 +161,9 @@ Rebuilt rebuild(const CandidateSet& set, const Candidate& c, const Scene& scene,
     const double w = (t - out.states[i].t) / (out.states[i + 1].t - out.states[i].t);
     at_steps.push_back(out.states[i].position + w * (out.states[i + 1].position - out.states[i].position));
   }
-  std::vector<double> kappa(audit_steps), scratch(3 * audit_steps);
-  spline_curvature(at_steps.data(), audit_steps, kappa.data(), scratch.data());
+  std::vector<double> kappa(audit_steps);
+  SplineScratch scratch;
+  spline_curvature(at_steps.data(), audit_steps, kappa.data(), scratch);
   for (std::size_t m = 0; m < audit_steps; ++m) {
     if (!lim.over(kappa[m], cs.max_curvature, out.near_limit)) continue;
     const double t = scene.dt * static_cast<double>(m + 1);

@@ -31,18 +31,53 @@ TEST(SplineCurvature, EqualsTheBenchmarksAuditOnAnyPoints) {
   // The O(n) solve must give the audit's number exactly, for every length the audit sees.
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.3);
-  std::vector<double> scratch(4 * 64);
+  SplineScratch scratch;
+  std::vector<double> kappa(64);
   for (std::size_t n : {3u, 4u, 5u, 6u, 11u, 30u, 60u}) {
     for (int trial = 0; trial < 20; ++trial) {
       Polyline pts;
       for (std::size_t i = 0; i < n; ++i) pts.emplace_back(1.2 * static_cast<double>(i) + noise(rng), 0.1 * static_cast<double>(i * i) * 0.1 + noise(rng));
-      const SplineCurvatureMax fast = max_spline_curvature_of(pts.data(), n, scratch.data());
-      EXPECT_NEAR(fast.kappa, max_spline_curvature(pts), 1e-9 * std::max(1.0, fast.kappa)) << "n=" << n;
+      // Some with a stop inside (repeated points, which the path leaves out), some creeping
+      // millimetres per step (steps of very different lengths).
+      if (trial % 4 == 1)
+        for (std::size_t i = n / 2; i < n; ++i) pts[i] = pts[n / 2] + Vec2(1e-4 * static_cast<double>(i % 3), 0.0);
+      if (trial % 4 == 2)
+        for (std::size_t i = 0; i < n; ++i) pts[i] = Vec2(0.002 * static_cast<double>(i * i), 1e-4 * static_cast<double>(i * i * i)) + 0.001 * pts[i];
+      const SplineCurvatureMax fast = max_spline_curvature_of(pts.data(), n, scratch, kappa.data());
+      EXPECT_NEAR(fast.kappa, max_spline_curvature(pts), 1e-9 * std::max(1.0, fast.kappa)) << "n=" << n << " trial " << trial;
     }
   }
   // A circle of radius 10 sampled every metre: 0.1 everywhere.
   const Polyline circle = arc(10.0, 0.0, 3.0, 1.0);
-  EXPECT_NEAR(max_spline_curvature_of(circle.data(), circle.size(), scratch.data()).kappa, 0.1, 0.002);
+  EXPECT_NEAR(max_spline_curvature_of(circle.data(), circle.size(), scratch, kappa.data()).kappa, 0.1, 0.002);
+}
+
+// Curvature is a property of the path: a car pulling away from rest along a circle of
+// radius 10 m, its acceleration rising from zero at a steady jerk (as the generator's
+// quartic profiles and real drivers start; steps growing as t^3), drives
+// curvature 0.1, and the audit says so at every knot. Parametrised by time instead, the
+// spline read 7.9 1/m at the first knot (79 times the path's, at any jerk): over the limit.
+TEST(SplineCurvature, ACarPullingAwayFromRestOnACircleBendsAtItsRadius) {
+  for (double jerk : {0.5, 1.0, 2.5}) {
+    Polyline pulling_away;
+    for (int k = 1; k <= 30; ++k) {
+      const double t = 0.1 * k, s = jerk * t * t * t / 6.0;
+      pulling_away.emplace_back(10.0 * std::sin(s / 10.0), 10.0 - 10.0 * std::cos(s / 10.0));
+    }
+    EXPECT_NEAR(max_spline_curvature(pulling_away), 0.1, 0.01) << "jerk " << jerk;
+    EXPECT_FALSE(is_infeasible(pulling_away));
+    SplineScratch scratch;
+    std::vector<double> kappa(30);
+    spline_curvature(pulling_away.data(), 30, kappa.data(), scratch);
+    // Points within a millimetre of the last one kept add no path (0); the others bend at 0.1.
+    std::size_t defined = 0;
+    for (double k : kappa) {
+      if (k == 0.0) continue;
+      ++defined;
+      EXPECT_NEAR(k, 0.1, 0.01) << "jerk " << jerk;
+    }
+    EXPECT_GE(defined, 20u);
+  }
 }
 
 TEST(TruthAudit, SteadyDrivingOnTheLanePassesEveryCheck) {
