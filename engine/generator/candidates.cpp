@@ -622,6 +622,39 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   out.references.push_back(std::move(path));
 }
 
+// The second reference from the target's own state, for a target that turns: its turn rate
+// falls linearly to zero over `unwind_m` (a clothoid from yaw_rate / speed to straight),
+// then straight on, as a car finishing a turn straightens out; the first one
+// (state_reference_path) keeps turning for up to a quarter circle. Between the two lies a
+// car that turns on as it does now and one that leaves the turn within the horizon.
+// Built as state_reference_path is: 1 m steps, exact arcs over each, no smoothing.
+LanePath unwinding_state_path(const TargetState& state, double max_curvature, double unwind_m,
+                              const PathSearchSettings& settings) {
+  double kappa = state.speed > 1e-3 ? state.yaw_rate / state.speed : 0.0;
+  kappa = std::clamp(kappa, -max_curvature, max_curvature);
+  constexpr double kStep = 1.0;
+  Polyline line;
+  const Vec2 back_dir(std::cos(state.heading), std::sin(state.heading));
+  for (double s = -settings.backward_m; s < 0.0; s += kStep) line.push_back(state.position + s * back_dir);
+  Vec2 p = state.position;
+  double h = state.heading;
+  line.push_back(p);
+  for (double s = kStep; s <= settings.forward_m + 1e-9; s += kStep) {
+    // The turn over this step: the integral of kappa (1 - u / unwind_m) over it.
+    const double a = std::min(s - kStep, unwind_m), b = std::min(s, unwind_m);
+    const double turn = kappa * ((b - a) - (b * b - a * a) / (2.0 * std::max(unwind_m, 1e-9)));
+    const double mid = h + 0.5 * turn;
+    p += kStep * Vec2(std::cos(mid), std::sin(mid));
+    h += turn;
+    line.push_back(p);
+  }
+  LanePath path;
+  path.origin = PathOrigin::EstimatedState;
+  path.reference = ReferencePath::from_polyline(line, 0.25, 0.0);
+  path.target_s = path.reference.project(state.position).s;
+  return path;
+}
+
 CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings) {
   const auto start = Clock::now();
   CandidateSet out;
@@ -708,7 +741,17 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
                                                    0.5 * sp.lane_width);
       });
     }
-    if (add) sample_path(out, std::move(own), ctx);
+    // Where the lanes give nothing feasible, a turning target also gets the reference that
+    // straightens out over the distance it drives in the horizon at its current speed, unless
+    // the two coincide over the reach (a target that barely turns). Beside lane paths the
+    // lanes hold the turns that follow the road.
+    const bool alone = out.feasible.empty();
+    if (add) {
+      LanePath unwinding = unwinding_state_path(out.state, cs.max_curvature, v0 * T, own_length);
+      const bool distinct = alone && !coincide_ahead(own, unwinding, reach, settings.paths.duplicate_m);
+      sample_path(out, std::move(own), ctx);
+      if (distinct) sample_path(out, std::move(unwinding), ctx);
+    }
   }
   if (out.feasible.empty() && sp.state_fallback && ctx.check_surface &&
       out.rejected_by_reason[static_cast<std::size_t>(RejectReason::OffRoad)] > 0) {

@@ -193,10 +193,14 @@ TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {
   ASSERT_FALSE(set.feasible.empty()) << set.failure;
   EXPECT_TRUE(set.failure.empty());
   EXPECT_NE(set.lane_failure.find("no lane within"), std::string::npos) << set.lane_failure;
-  ASSERT_EQ(set.paths.size(), 1u);
-  EXPECT_EQ(set.paths[0].origin, PathOrigin::EstimatedState);
+  // Two references from its state, both marked as such and on no lane: the arc, and the
+  // turn that straightens out within the horizon.
+  ASSERT_EQ(set.paths.size(), 2u);
+  for (const PathSummary& p : set.paths) {
+    EXPECT_EQ(p.origin, PathOrigin::EstimatedState);
+    EXPECT_TRUE(p.lanes.empty());
+  }
   EXPECT_TRUE(set.uses_state_fallback());
-  EXPECT_TRUE(set.paths[0].lanes.empty());
   // Off the known road surface the map cannot judge off-road.
   EXPECT_FALSE(set.road_surface_checked);
   EXPECT_NEAR(set.state.yaw_rate, 8.0 / 25.0, 0.03);
@@ -210,6 +214,52 @@ TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {
   GeneratorSettings off = defaults();
   off.sampling.state_fallback = false;
   EXPECT_TRUE(generate_candidates(scene, sample_at_19(), off).feasible.empty());
+}
+
+// A target off the road surface on a circle of radius 15 m at 10 m/s, until t0; then its turn
+// rate falls linearly to zero over 1.5 s and it drives straight on: a car finishing a turn.
+Scene leaving_a_turn_off_the_map() {
+  const double R = 15.0, v = 10.0, dt = 0.1;
+  Vec2 p(0.0, 60.0 - R);
+  double heading = 0.0;
+  return testing::scene_with_target(straight_map(), [=](std::size_t k) mutable {
+    if (k == 0) {
+      const double a = -0.5 * std::numbers::pi - v * dt * 19.0 / R;  // where it was 1.9 s before t0
+      p = Vec2(R * std::cos(a), 60.0 + R * std::sin(a));
+      heading = a + 0.5 * std::numbers::pi;
+    } else {
+      const double t_after = dt * (static_cast<double>(k) - 19.0);  // of the step's end
+      const double kappa = t_after <= 0.0 ? 1.0 / R : std::max(0.0, 1.0 - (t_after - 0.5 * dt) / 1.5) / R;
+      const double turn = kappa * v * dt;
+      p += v * dt * Vec2(std::cos(heading + 0.5 * turn), std::sin(heading + 0.5 * turn));
+      heading += turn;
+    }
+    return testing::TargetStep{p, heading, v * Vec2(std::cos(heading), std::sin(heading))};
+  });
+}
+
+TEST(StateFallback, ACarStraighteningOutOfATurnOffTheLaneGraphIsCovered) {
+  const Scene scene = leaving_a_turn_off_the_map();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_EQ(set.paths.size(), 2u) << set.failure;
+  EXPECT_NEAR(set.state.yaw_rate / set.state.speed, 1.0 / 15.0, 0.01);
+  EXPECT_FALSE(set.truth.rejected());
+  // The arc keeps turning: none of its candidates ends within 2 m of where the car does.
+  std::vector<Candidate> on_arc;
+  for (const Candidate& c : set.feasible)
+    if (c.path == 0) on_arc.push_back(c);
+  ASSERT_FALSE(on_arc.empty());
+  CandidateSet arc_only = set;
+  arc_only.feasible = on_arc;
+  const auto missed = oracle(arc_only, scene, sample_at_19());
+  ASSERT_TRUE(missed);
+  EXPECT_TRUE(missed->miss) << missed->fde;
+  // The reference that straightens out holds it.
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_FALSE(best->miss) << best->fde;
+  EXPECT_EQ(set.feasible[best->index].path, 1u);
+  std::printf("[ info ] oracle FDE on the arc %.2f m, with the straightening reference %.2f m\n", missed->fde, best->fde);
 }
 
 TEST(LaneAssociation, ATargetInsideAWideLanePolygonFindsItsLane) {
