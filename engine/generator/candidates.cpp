@@ -229,10 +229,10 @@ class PathSampling final : public StateBlock {
 // through its positions at the benchmark's steps (`audit_dt`), parametrised by chord length
 // (spline_first_over in feasibility.h), so that between steps and at low speed the
 // generator is never more lenient than the audit. Positions are linear in the end offset
-// (p = u + d_j w): u and w are made once per longitudinal profile. The splines of all its
-// lateral profiles are then solved together, the first time one of them gets this far: the
-// same arithmetic as spline_first_over, offset by offset, but the offsets' independent
-// divisions overlap instead of waiting on each other along one tridiagonal solve.
+// (p = u + d_j w): u and w are made once per longitudinal profile. The splines of its
+// lateral profiles that pass every other check are then solved together: the same
+// arithmetic as spline_first_over, offset by offset, but the offsets' independent divisions
+// overlap instead of waiting on each other along one tridiagonal solve.
 struct SplineCheck {
   double audit_dt = 0.1;
   std::size_t audit_steps = 0;
@@ -247,21 +247,21 @@ struct SplineCheck {
   // second derivatives.
   std::vector<double> px, py, h, dx, dy, cp, mx, my;
   std::vector<int> first;  // per offset: first knot over the limit, -1 if none
+  std::vector<std::size_t> active, batch;  // offsets to check; those solved together
   SplineScratch scratch;
-  std::size_t profile = SIZE_MAX;  // longitudinal profile `first` was made for
 
   void resize(std::size_t steps, std::size_t offsets) {
     for (auto* v : {&u, &w, &points}) v->resize(audit_steps);
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
     for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * offsets);
     first.resize(offsets);
+    active.reserve(offsets);
+    batch.reserve(offsets);
     scratch.reserve(audit_steps);
   }
 
-  // The first knot over `limit` of every lateral profile on longitudinal profile i.
-  void prepare(const PathSampling& ps, std::size_t i, double limit) {
-    if (profile == i) return;
-    profile = i;
+  // The first knot over `limit` of the lateral profiles `active` on longitudinal profile i.
+  void check(const PathSampling& ps, std::size_t i, double limit) {
     const std::size_t n = audit_steps, K = ps.offsets;
     for (std::size_t k = 0; k < ps.steps; ++k) {
       const ReferencePoint& r = ps.ref[i * ps.steps + k];
@@ -292,7 +292,8 @@ struct SplineCheck {
     int* __restrict FIRST = first.data();
     // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
     // points out: those are solved one by one.
-    for (std::size_t j = 0; j < K; ++j) {
+    batch.clear();
+    for (const std::size_t j : active) {
       const double e = ps.end_offsets[j];
       bool distinct = n >= 5;
       for (std::size_t m = 0; m < n; ++m) {
@@ -303,10 +304,14 @@ struct SplineCheck {
           distinct = distinct && !(ex * ex + ey * ey < kSplineMinChord * kSplineMinChord);
         }
       }
-      FIRST[j] = distinct ? -2 : -3;  // -2: solved below; -3: one by one
+      FIRST[j] = distinct ? -2 : -3;  // -2: solved together below; -3: one by one
+      if (distinct) batch.push_back(j);
     }
+    const std::size_t* __restrict B = batch.data();
+    const std::size_t nb = batch.size();
     for (std::size_t m = 0; m + 1 < n; ++m)
-      for (std::size_t j = 0; j < K; ++j) {
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];
         const std::size_t a = m * K + j, b = a + K;
         const double sx = PX[b] - PX[a], sy = PY[b] - PY[a];
         const double q = sx * sx + sy * sy;
@@ -315,7 +320,8 @@ struct SplineCheck {
         DX[a] = sx * inv, DY[a] = sy * inv;
       }
     if (n >= 5) {
-      for (std::size_t j = 0; j < K; ++j) {  // row 1
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];  // row 1
         const double h0 = H[j], h1 = H[K + j];
         const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
         CP[K + j] = (h1 - h0) * (h1 + h0) / h1 * inv;
@@ -323,14 +329,16 @@ struct SplineCheck {
         MY[K + j] = 6.0 * (DY[K + j] - DY[j]) * inv;
       }
       for (std::size_t m = 2; m + 2 < n; ++m)
-      for (std::size_t j = 0; j < K; ++j) {
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];
           const std::size_t c = m * K + j, l = c - K;
           const double inv = 1.0 / (2.0 * (H[l] + H[c]) - H[l] * CP[l]);
           CP[c] = H[c] * inv;
           MX[c] = (6.0 * (DX[c] - DX[l]) - H[l] * MX[l]) * inv;
           MY[c] = (6.0 * (DY[c] - DY[l]) - H[l] * MY[l]) * inv;
         }
-      for (std::size_t j = 0; j < K; ++j) {  // row n-2, the back substitution, the ends
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];  // row n-2, the back substitution, the ends
         const std::size_t c = (n - 2) * K + j, l = c - K;
         const double a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
         const double lo = (a - b) * (a + b) / a;
@@ -339,12 +347,14 @@ struct SplineCheck {
         MY[c] = (6.0 * (DY[c] - DY[l]) - lo * MY[l]) * inv;
       }
       for (std::size_t m = n - 2; m-- > 1;)
-      for (std::size_t j = 0; j < K; ++j) {
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];
           const std::size_t c = m * K + j;
           MX[c] -= CP[c] * MX[c + K];
           MY[c] -= CP[c] * MY[c + K];
         }
-      for (std::size_t j = 0; j < K; ++j) {
+      for (std::size_t bi = 0; bi < nb; ++bi) {
+        const std::size_t j = B[bi];
         const double h0 = H[j], h1 = H[K + j], a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
         MX[j] = ((h0 + h1) * MX[K + j] - h0 * MX[2 * K + j]) / h1;
         MY[j] = ((h0 + h1) * MY[K + j] - h0 * MY[2 * K + j]) / h1;
@@ -354,7 +364,7 @@ struct SplineCheck {
       }
     }
     const double limit2 = limit * limit;
-    for (std::size_t j = 0; j < K; ++j) {
+    for (const std::size_t j : active) {
       if (FIRST[j] == -3) {
         for (std::size_t m = 0; m < n; ++m) points[m] = Vec2(PX[m * K + j], PY[m * K + j]);
         FIRST[j] = spline_first_over(points.data(), n, limit, scratch);
@@ -393,6 +403,7 @@ struct SampleContext {
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
+  std::vector<Candidate> profile;  // one longitudinal profile's candidates while they are checked
 };
 
 // The kinematic limits on one state (speed, |acceleration| along the path, |curvature|),
@@ -422,13 +433,15 @@ struct StepLimits {
   }
 };
 
-// Every check of candidate (i, j), step by step with early exit; see RejectReason.
-void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+// Every check of candidate (i, j) but the spline audit, step by step with early exit (see
+// RejectReason); true where it passes them and the spline audit is left to judge it.
+bool check_candidate_steps(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   const ConstraintSettings& cs = ctx.cs;
   const double e = ps.end_offsets[c.offset_index];
   auto reject = [&](RejectReason r, std::size_t k) {
     c.reason = r;
     c.reject_step = static_cast<int>(k);
+    return false;
   };
   const StepLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
   double backed = 0.0;  // distance driven backwards so far
@@ -468,16 +481,19 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) return reject(RejectReason::Curvature, pt.step);
     }
   }
-  SplineCheck& spline = ctx.spline;
-  if (spline.audit_steps < 3) return;
-  spline.prepare(ps, i, cs.max_curvature);
+  return ctx.spline.audit_steps >= 3;
+}
+
+// The spline audit's verdict on candidate c, whose offset the last SplineCheck::check held.
+void apply_spline_verdict(Candidate& c, const PathSampling& ps, const SplineCheck& spline) {
   const int knot = spline.first[c.offset_index];
   if (knot < 0) return;
   // Reported at the candidate's own step nearest to the first knot over the limit.
   const double t = spline.audit_dt * static_cast<double>(knot + 1);
   std::size_t k = 0;
   while (k + 1 < ps.steps && ps.times[k] < t - 1e-9) ++k;
-  reject(RejectReason::Curvature, k);
+  c.reason = RejectReason::Curvature;
+  c.reject_step = static_cast<int>(k);
 }
 
 // Samples and checks every candidate on one path; appends the path, its summary and its
@@ -595,18 +611,31 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   }
 
   const std::size_t path_index = out.paths.size();
-  ctx.spline.profile = SIZE_MAX;
   const std::shared_ptr<const StateBlock> block = ps;
+  std::vector<Candidate>& profile = ctx.profile;
+  profile.resize(sp.offset_count);
   for (std::size_t i = 0; i < sp.speed_count; ++i) {
+    // Every check but the spline audit per lateral profile; then the audit for those that
+    // pass, their splines together.
+    SplineCheck& spline = ctx.spline;
+    spline.active.clear();
     for (std::size_t j = 0; j < sp.offset_count; ++j) {
-      Candidate c;
+      Candidate& c = profile[j];
+      c = Candidate{};
       c.path = path_index;
       c.speed_index = i;
       c.offset_index = j;
       c.end_speed = ps->end_speeds[i];
       c.end_offset = ps->end_offsets[j];
       c.stop_time = ps->stop_time[i];
-      check_candidate(c, *ps, i, ctx);
+      if (check_candidate_steps(c, *ps, i, ctx)) spline.active.push_back(j);
+    }
+    if (!spline.active.empty()) {
+      spline.check(*ps, i, ctx.cs.max_curvature);
+      for (const std::size_t j : spline.active) apply_spline_verdict(profile[j], *ps, spline);
+    }
+    for (std::size_t j = 0; j < sp.offset_count; ++j) {
+      Candidate& c = profile[j];
       c.states = CandidateStates(block, i * sp.offset_count + j, steps);
       if (c.feasible()) {
         ++summary.feasible;
@@ -689,7 +718,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);
