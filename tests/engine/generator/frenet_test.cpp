@@ -26,6 +26,22 @@ TEST(ReferencePath, CircleHasCurvatureOneOverR) {
   EXPECT_NEAR((past.position - path.stations().back().position).norm(), 5.0, 1e-9);
 }
 
+// Between its stations (every 0.25 m) the path is the smooth curve its headings describe,
+// not the chord: on a circle of radius 10 m the chord's sagitta is 0.8 mm and its kinks turn
+// by 0.025 rad at every station, which a car creeping millimetres per step drives as a bend
+// of tens of 1/m in the spline audit.
+TEST(ReferencePath, BetweenStationsThePathFollowsItsHeading) {
+  const double R = 10.0;
+  const ReferencePath path = ReferencePath::from_polyline(testing::arc(R, 0.0, std::numbers::pi, 1.0), 0.25, 0.0);
+  for (double s = 5.0; s < path.length() - 5.0; s += 0.01) {
+    const ReferencePoint r = path.at(s);
+    EXPECT_NEAR(r.position.norm(), R, 2e-5) << s;
+    // The direction of travel over the next millimetre is the heading there.
+    const Vec2 ahead = path.at(s + 1e-3).position - r.position;
+    EXPECT_NEAR(wrap_angle(std::atan2(ahead.y(), ahead.x()) - r.heading), 0.0, 1e-3) << s;
+  }
+}
+
 TEST(ReferencePath, ProjectionIsExactOnTheCurve) {
   const ReferencePath path = ReferencePath::from_polyline(testing::arc(25.0, -1.0, 1.5));
   for (double s = 2.0; s < path.length() - 2.0; s += 5.3) {

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 namespace prime {
 namespace {
 
@@ -39,6 +41,44 @@ std::size_t feasible_changing_lane(const CandidateSet& set, double d0) {
   std::size_t n = 0;
   for (const Candidate& c : set.feasible) n += std::abs(c.end_offset - d0) > 1.0;
   return n;
+}
+
+// A car standing on a lane that bends at radius 12 m (curvature 0.083, a quarter of the
+// limit) pulls away along it, its acceleration rising from zero at 1.5 m/s^3. Curvature is
+// a property of the path: the candidates that follow the lane bend at its curvature however
+// slowly they start, so none is rejected for curvature (measured through a spline in time,
+// their first knot read 79 times the path's curvature and all of them failed).
+TEST(LowSpeed, ACarPullingAwayFromRestAlongABendIsNotRejectedForCurvature) {
+  const double R = 12.0, s0 = 10.0, jerk = 1.5;
+  Polyline bend = arc(R, -0.5 * std::numbers::pi - 40.0 / R, -0.5 * std::numbers::pi + 60.0 / R);
+  auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, bend)},
+                                             std::vector<DrivableArea>{{1, {{-40, -40}, {40, -40}, {40, 40}, {-40, 40}}}});
+  const Scene scene = testing::scene_with_target(map, [&](std::size_t k) {
+    const double t = 0.1 * (static_cast<double>(k) - 19.0);
+    const double s = t <= 0.0 ? s0 : s0 + jerk * t * t * t / 6.0, v = t <= 0.0 ? 0.0 : 0.5 * jerk * t * t;
+    const double a = -0.5 * std::numbers::pi + s / R, heading = a + 0.5 * std::numbers::pi;
+    return testing::TargetStep{Vec2(R * std::cos(a), R * std::sin(a)), heading, v * Vec2(std::cos(heading), std::sin(heading))};
+  });
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  ASSERT_FALSE(set.paths.empty());
+  EXPECT_EQ(set.paths[0].origin, PathOrigin::Lanes);
+  EXPECT_TRUE(set.paths[0].arc_length_lateral);
+  EXPECT_FALSE(set.truth.rejected());
+  // Those that keep the target's offset on the lane (the reference is its smoothed centreline).
+  const double d0 = set.references[0].reference.project(set.state.position).d;
+  std::size_t on_lane = 0, bent_too_far = 0;
+  for (const std::vector<Candidate>* cs : {&set.feasible, &set.rejected})
+    for (const Candidate& c : *cs) {
+      if (c.path != 0 || std::abs(c.end_offset - d0) > 1e-6 || c.end_speed > 8.0) continue;
+      ++on_lane;
+      bent_too_far += c.reason == RejectReason::Curvature;
+    }
+  EXPECT_GT(on_lane, 5u);
+  EXPECT_EQ(bent_too_far, 0u) << "of " << on_lane << " candidates that keep to the lane's centre";
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_FALSE(best->miss) << best->fde;
 }
 
 TEST(LowSpeed, ACarPullingAwayOffCentreGetsFeasibleCandidatesAndKeepsItsOffset) {
