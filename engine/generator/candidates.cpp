@@ -243,7 +243,7 @@ struct SplineCheck {
   };
   std::vector<Tap> taps;
   std::vector<Vec2> u, w, step_u, step_w, points;
-  // Per (knot m, offset j) at m * offsets + j: positions, chords, slopes, Thomas factors,
+  // Per knot and batch slot (see check): positions, chords, slopes, Thomas factors,
   // second derivatives.
   std::vector<double> px, py, h, dx, dy, cp, mx, my;
   std::vector<int> first;  // per offset: first knot over the limit, -1 if none
@@ -262,7 +262,7 @@ struct SplineCheck {
 
   // The first knot over `limit` of the lateral profiles `active` on longitudinal profile i.
   void check(const PathSampling& ps, std::size_t i, double limit) {
-    const std::size_t n = audit_steps, K = ps.offsets;
+    const std::size_t n = audit_steps;
     for (std::size_t k = 0; k < ps.steps; ++k) {
       const ReferencePoint& r = ps.ref[i * ps.steps + k];
       const LateralBasis& b = ps.basis(i, k);
@@ -280,112 +280,102 @@ struct SplineCheck {
         w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
       }
     }
-    // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
-    double* __restrict PX = px.data();
-    double* __restrict PY = py.data();
-    double* __restrict H = h.data();
-    double* __restrict DX = dx.data();
-    double* __restrict DY = dy.data();
-    double* __restrict CP = cp.data();
-    double* __restrict MX = mx.data();
-    double* __restrict MY = my.data();
-    int* __restrict FIRST = first.data();
     // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
-    // points out: those are solved one by one.
+    // points out: those are judged one by one; the others together, slot b of the batch at
+    // [m * nb + b] for knot m.
     batch.clear();
     for (const std::size_t j : active) {
       const double e = ps.end_offsets[j];
       bool distinct = n >= 5;
       for (std::size_t m = 0; m < n; ++m) {
-        const Vec2 p = u[m] + e * w[m];
-        PX[m * K + j] = p.x(), PY[m * K + j] = p.y();
-        if (m > 0) {
-          const double ex = p.x() - PX[(m - 1) * K + j], ey = p.y() - PY[(m - 1) * K + j];
-          distinct = distinct && !(ex * ex + ey * ey < kSplineMinChord * kSplineMinChord);
-        }
+        points[m] = u[m] + e * w[m];
+        distinct = distinct && !(m > 0 && (points[m] - points[m - 1]).squaredNorm() < kSplineMinChord * kSplineMinChord);
       }
-      FIRST[j] = distinct ? -2 : -3;  // -2: solved together below; -3: one by one
       if (distinct) batch.push_back(j);
+      else first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
-    const std::size_t* __restrict B = batch.data();
     const std::size_t nb = batch.size();
-    for (std::size_t m = 0; m + 1 < n; ++m)
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];
-        const std::size_t a = m * K + j, b = a + K;
-        const double sx = PX[b] - PX[a], sy = PY[b] - PY[a];
-        const double q = sx * sx + sy * sy;
-        const double inv = 1.0 / std::sqrt(q);
-        H[a] = q * inv;
-        DX[a] = sx * inv, DY[a] = sy * inv;
+    if (nb == 0) return;
+    // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
+    double* __restrict xs = px.data();
+    double* __restrict ys = py.data();
+    double* __restrict hs = h.data();
+    double* __restrict sx = dx.data();
+    double* __restrict sy = dy.data();
+    double* __restrict cps = cp.data();
+    double* __restrict mxs = mx.data();
+    double* __restrict mys = my.data();
+    for (std::size_t b = 0; b < nb; ++b) {
+      const double e = ps.end_offsets[batch[b]];
+      for (std::size_t m = 0; m < n; ++m) {
+        xs[m * nb + b] = u[m].x() + e * w[m].x();
+        ys[m * nb + b] = u[m].y() + e * w[m].y();
       }
-    if (n >= 5) {
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];  // row 1
-        const double h0 = H[j], h1 = H[K + j];
-        const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
-        CP[K + j] = (h1 - h0) * (h1 + h0) / h1 * inv;
-        MX[K + j] = 6.0 * (DX[K + j] - DX[j]) * inv;
-        MY[K + j] = 6.0 * (DY[K + j] - DY[j]) * inv;
+    }
+    // The arithmetic of solve_chordal_spline (feasibility.cpp), slot by slot.
+    for (std::size_t c = 0; c + nb < n * nb; ++c) {
+      const double ex = xs[c + nb] - xs[c], ey = ys[c + nb] - ys[c];
+      const double q = ex * ex + ey * ey;
+      const double inv = 1.0 / std::sqrt(q);
+      hs[c] = q * inv;
+      sx[c] = ex * inv, sy[c] = ey * inv;
+    }
+    for (std::size_t b = 0; b < nb; ++b) {  // row 1
+      const double h0 = hs[b], h1 = hs[nb + b];
+      const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
+      cps[nb + b] = (h1 - h0) * (h1 + h0) / h1 * inv;
+      mxs[nb + b] = 6.0 * (sx[nb + b] - sx[b]) * inv;
+      mys[nb + b] = 6.0 * (sy[nb + b] - sy[b]) * inv;
+    }
+    for (std::size_t m = 2; m + 2 < n; ++m)  // rows 2 .. n-3
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t c = m * nb + b, l = c - nb;
+        const double inv = 1.0 / (2.0 * (hs[l] + hs[c]) - hs[l] * cps[l]);
+        cps[c] = hs[c] * inv;
+        mxs[c] = (6.0 * (sx[c] - sx[l]) - hs[l] * mxs[l]) * inv;
+        mys[c] = (6.0 * (sy[c] - sy[l]) - hs[l] * mys[l]) * inv;
       }
-      for (std::size_t m = 2; m + 2 < n; ++m)
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];
-          const std::size_t c = m * K + j, l = c - K;
-          const double inv = 1.0 / (2.0 * (H[l] + H[c]) - H[l] * CP[l]);
-          CP[c] = H[c] * inv;
-          MX[c] = (6.0 * (DX[c] - DX[l]) - H[l] * MX[l]) * inv;
-          MY[c] = (6.0 * (DY[c] - DY[l]) - H[l] * MY[l]) * inv;
-        }
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];  // row n-2, the back substitution, the ends
-        const std::size_t c = (n - 2) * K + j, l = c - K;
-        const double a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
-        const double lo = (a - b) * (a + b) / a;
-        const double inv = 1.0 / ((a + b) * (2.0 * a + b) / a - lo * CP[l]);
-        MX[c] = (6.0 * (DX[c] - DX[l]) - lo * MX[l]) * inv;
-        MY[c] = (6.0 * (DY[c] - DY[l]) - lo * MY[l]) * inv;
+    for (std::size_t b = 0; b < nb; ++b) {  // row n-2
+      const std::size_t c = (n - 2) * nb + b, l = c - nb;
+      const double ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
+      const double lo = (ha - hb) * (ha + hb) / ha;
+      const double inv = 1.0 / ((ha + hb) * (2.0 * ha + hb) / ha - lo * cps[l]);
+      mxs[c] = (6.0 * (sx[c] - sx[l]) - lo * mxs[l]) * inv;
+      mys[c] = (6.0 * (sy[c] - sy[l]) - lo * mys[l]) * inv;
+    }
+    for (std::size_t m = n - 2; m-- > 1;)  // back substitution
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t c = m * nb + b;
+        mxs[c] -= cps[c] * mxs[c + nb];
+        mys[c] -= cps[c] * mys[c + nb];
       }
-      for (std::size_t m = n - 2; m-- > 1;)
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];
-          const std::size_t c = m * K + j;
-          MX[c] -= CP[c] * MX[c + K];
-          MY[c] -= CP[c] * MY[c + K];
-        }
-      for (std::size_t bi = 0; bi < nb; ++bi) {
-        const std::size_t j = B[bi];
-        const double h0 = H[j], h1 = H[K + j], a = H[(n - 3) * K + j], b = H[(n - 2) * K + j];
-        MX[j] = ((h0 + h1) * MX[K + j] - h0 * MX[2 * K + j]) / h1;
-        MY[j] = ((h0 + h1) * MY[K + j] - h0 * MY[2 * K + j]) / h1;
-        const std::size_t e = (n - 1) * K + j;
-        MX[e] = ((a + b) * MX[e - K] - b * MX[e - 2 * K]) / a;
-        MY[e] = ((a + b) * MY[e - K] - b * MY[e - 2 * K]) / a;
-      }
+    for (std::size_t b = 0; b < nb; ++b) {  // the not-a-knot ends
+      const double h0 = hs[b], h1 = hs[nb + b], ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
+      mxs[b] = ((h0 + h1) * mxs[nb + b] - h0 * mxs[2 * nb + b]) / h1;
+      mys[b] = ((h0 + h1) * mys[nb + b] - h0 * mys[2 * nb + b]) / h1;
+      const std::size_t e = (n - 1) * nb + b;
+      mxs[e] = ((ha + hb) * mxs[e - nb] - hb * mxs[e - 2 * nb]) / ha;
+      mys[e] = ((ha + hb) * mys[e - nb] - hb * mys[e - 2 * nb]) / ha;
     }
     const double limit2 = limit * limit;
-    for (const std::size_t j : active) {
-      if (FIRST[j] == -3) {
-        for (std::size_t m = 0; m < n; ++m) points[m] = Vec2(PX[m * K + j], PY[m * K + j]);
-        FIRST[j] = spline_first_over(points.data(), n, limit, scratch);
-        continue;
-      }
-      FIRST[j] = -1;
+    for (std::size_t b = 0; b < nb; ++b) {
+      int& over = first[batch[b]];
+      over = -1;
       for (std::size_t m = 0; m < n; ++m) {
-        const std::size_t c = m * K + j;
+        const std::size_t c = m * nb + b;
         double tx, ty;  // the spline's tangent at knot m
         if (m + 1 < n) {
-          tx = DX[c] - H[c] * (2.0 * MX[c] + MX[c + K]) / 6.0;
-          ty = DY[c] - H[c] * (2.0 * MY[c] + MY[c + K]) / 6.0;
+          tx = sx[c] - hs[c] * (2.0 * mxs[c] + mxs[c + nb]) / 6.0;
+          ty = sy[c] - hs[c] * (2.0 * mys[c] + mys[c + nb]) / 6.0;
         } else {
-          tx = DX[c - K] + H[c - K] * (MX[c - K] + 2.0 * MX[c]) / 6.0;
-          ty = DY[c - K] + H[c - K] * (MY[c - K] + 2.0 * MY[c]) / 6.0;
+          tx = sx[c - nb] + hs[c - nb] * (mxs[c - nb] + 2.0 * mxs[c]) / 6.0;
+          ty = sy[c - nb] + hs[c - nb] * (mys[c - nb] + 2.0 * mys[c]) / 6.0;
         }
         const double speed2 = tx * tx + ty * ty;
         if (!(speed2 > 1e-12)) continue;
-        const double cross = tx * MY[c] - ty * MX[c];
+        const double cross = tx * mys[c] - ty * mxs[c];
         if (cross * cross > limit2 * speed2 * speed2 * speed2) {
-          FIRST[j] = static_cast<int>(m);
+          over = static_cast<int>(m);
           break;
         }
       }
