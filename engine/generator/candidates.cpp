@@ -226,11 +226,13 @@ class PathSampling final : public StateBlock {
 };
 
 // The curvature check measures a candidate as the benchmark's audit will: the cubic spline
-// through its positions at the benchmark's steps (`audit_dt`), so that between steps and at
-// low speed the generator is never more lenient than the audit. Positions are linear in the
-// end offset (p = u + d_j w), and so are the spline's derivatives: two spline solves per
-// longitudinal profile give every lateral profile's, and the check itself needs neither a
-// square root nor a division (kappa > limit <=> cross^2 > limit^2 |r'|^6).
+// through its positions at the benchmark's steps (`audit_dt`), parametrised by chord length
+// (spline_first_over in feasibility.h), so that between steps and at low speed the
+// generator is never more lenient than the audit. Positions are linear in the end offset
+// (p = u + d_j w): u and w are made once per longitudinal profile. The splines of its
+// lateral profiles that pass every other check are then solved together: the same
+// arithmetic as spline_first_over, offset by offset, but the offsets' independent divisions
+// overlap instead of waiting on each other along one tridiagonal solve.
 struct SplineCheck {
   double audit_dt = 0.1;
   std::size_t audit_steps = 0;
@@ -240,22 +242,26 @@ struct SplineCheck {
     double w = 0.0;
   };
   std::vector<Tap> taps;
-  std::vector<Vec2> u, w, step_u, step_w;
-  SplineFactors factors{};  // {} (direct-initialized): clang 14 refuses the explicit constructor where an aggregate initializer omits this member
-  // Derivatives at the knots of the spline through u (base) and w (per metre of offset).
-  std::vector<double> dux, duy, mux, muy, dwx, dwy, mwx, mwy;
-  std::size_t profile = SIZE_MAX;  // longitudinal profile they were made for
+  std::vector<Vec2> u, w, step_u, step_w, points;
+  // Per knot and batch slot (see check): positions, chords, slopes, Thomas factors,
+  // second derivatives.
+  std::vector<double> px, py, h, dx, dy, cp, mx, my;
+  std::vector<int> first;  // per offset: first knot over the limit, -1 if none
+  std::vector<std::size_t> active, batch;  // offsets to check; those solved together
+  SplineScratch scratch;
 
-  void resize(std::size_t steps) {
-    for (auto* v : {&u, &w}) v->resize(audit_steps);
+  void resize(std::size_t steps, std::size_t offsets) {
+    for (auto* v : {&u, &w, &points}) v->resize(audit_steps);
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
-    for (auto* v : {&dux, &duy, &mux, &muy, &dwx, &dwy, &mwx, &mwy}) v->resize(audit_steps);
-    factors = SplineFactors(audit_steps);
+    for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * offsets);
+    first.resize(offsets);
+    active.reserve(offsets);
+    batch.reserve(offsets);
+    scratch.reserve(audit_steps);
   }
 
-  void prepare(const PathSampling& ps, std::size_t i) {
-    if (profile == i) return;
-    profile = i;
+  // The first knot over `limit` of the lateral profiles `active` on longitudinal profile i.
+  void check(const PathSampling& ps, std::size_t i, double limit) {
     const std::size_t n = audit_steps;
     for (std::size_t k = 0; k < ps.steps; ++k) {
       const ReferencePoint& r = ps.ref[i * ps.steps + k];
@@ -274,27 +280,106 @@ struct SplineCheck {
         w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
       }
     }
-    spline_second_derivatives(u.data(), n, mux.data(), muy.data(), factors);
-    spline_second_derivatives(w.data(), n, mwx.data(), mwy.data(), factors);
-    for (std::size_t m = 0; m < n; ++m) {
-      const Vec2 du = spline_first_derivative(u.data(), mux.data(), muy.data(), n, m);
-      const Vec2 dw = spline_first_derivative(w.data(), mwx.data(), mwy.data(), n, m);
-      dux[m] = du.x(), duy[m] = du.y(), dwx[m] = dw.x(), dwy[m] = dw.y();
+    // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
+    // points out: those are judged one by one; the others together, slot b of the batch at
+    // [m * nb + b] for knot m.
+    batch.clear();
+    for (const std::size_t j : active) {
+      const double e = ps.end_offsets[j];
+      bool distinct = n >= 5;
+      for (std::size_t m = 0; m < n; ++m) {
+        points[m] = u[m] + e * w[m];
+        distinct = distinct && !(m > 0 && (points[m] - points[m - 1]).squaredNorm() < kSplineMinChord * kSplineMinChord);
+      }
+      if (distinct) batch.push_back(j);
+      else first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
-  }
-
-  // The first knot whose curvature exceeds the limit for end offset e, or -1.
-  int first_over(double e, double limit) const {
+    const std::size_t nb = batch.size();
+    if (nb == 0) return;
+    // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
+    double* __restrict xs = px.data();
+    double* __restrict ys = py.data();
+    double* __restrict hs = h.data();
+    double* __restrict sx = dx.data();
+    double* __restrict sy = dy.data();
+    double* __restrict cps = cp.data();
+    double* __restrict mxs = mx.data();
+    double* __restrict mys = my.data();
+    for (std::size_t b = 0; b < nb; ++b) {
+      const double e = ps.end_offsets[batch[b]];
+      for (std::size_t m = 0; m < n; ++m) {
+        xs[m * nb + b] = u[m].x() + e * w[m].x();
+        ys[m * nb + b] = u[m].y() + e * w[m].y();
+      }
+    }
+    // The arithmetic of solve_chordal_spline (feasibility.cpp), slot by slot.
+    for (std::size_t c = 0; c + nb < n * nb; ++c) {
+      const double ex = xs[c + nb] - xs[c], ey = ys[c + nb] - ys[c];
+      const double q = ex * ex + ey * ey;
+      const double inv = 1.0 / std::sqrt(q);
+      hs[c] = q * inv;
+      sx[c] = ex * inv, sy[c] = ey * inv;
+    }
+    for (std::size_t b = 0; b < nb; ++b) {  // row 1
+      const double h0 = hs[b], h1 = hs[nb + b];
+      const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
+      cps[nb + b] = (h1 - h0) * (h1 + h0) / h1 * inv;
+      mxs[nb + b] = 6.0 * (sx[nb + b] - sx[b]) * inv;
+      mys[nb + b] = 6.0 * (sy[nb + b] - sy[b]) * inv;
+    }
+    for (std::size_t m = 2; m + 2 < n; ++m)  // rows 2 .. n-3
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t c = m * nb + b, l = c - nb;
+        const double inv = 1.0 / (2.0 * (hs[l] + hs[c]) - hs[l] * cps[l]);
+        cps[c] = hs[c] * inv;
+        mxs[c] = (6.0 * (sx[c] - sx[l]) - hs[l] * mxs[l]) * inv;
+        mys[c] = (6.0 * (sy[c] - sy[l]) - hs[l] * mys[l]) * inv;
+      }
+    for (std::size_t b = 0; b < nb; ++b) {  // row n-2
+      const std::size_t c = (n - 2) * nb + b, l = c - nb;
+      const double ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
+      const double lo = (ha - hb) * (ha + hb) / ha;
+      const double inv = 1.0 / ((ha + hb) * (2.0 * ha + hb) / ha - lo * cps[l]);
+      mxs[c] = (6.0 * (sx[c] - sx[l]) - lo * mxs[l]) * inv;
+      mys[c] = (6.0 * (sy[c] - sy[l]) - lo * mys[l]) * inv;
+    }
+    for (std::size_t m = n - 2; m-- > 1;)  // back substitution
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t c = m * nb + b;
+        mxs[c] -= cps[c] * mxs[c + nb];
+        mys[c] -= cps[c] * mys[c + nb];
+      }
+    for (std::size_t b = 0; b < nb; ++b) {  // the not-a-knot ends
+      const double h0 = hs[b], h1 = hs[nb + b], ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
+      mxs[b] = ((h0 + h1) * mxs[nb + b] - h0 * mxs[2 * nb + b]) / h1;
+      mys[b] = ((h0 + h1) * mys[nb + b] - h0 * mys[2 * nb + b]) / h1;
+      const std::size_t e = (n - 1) * nb + b;
+      mxs[e] = ((ha + hb) * mxs[e - nb] - hb * mxs[e - 2 * nb]) / ha;
+      mys[e] = ((ha + hb) * mys[e - nb] - hb * mys[e - 2 * nb]) / ha;
+    }
     const double limit2 = limit * limit;
-    for (std::size_t m = 0; m < audit_steps; ++m) {
-      const double dx = dux[m] + e * dwx[m], dy = duy[m] + e * dwy[m];
-      const double mx = mux[m] + e * mwx[m], my = muy[m] + e * mwy[m];
-      const double speed2 = dx * dx + dy * dy;
-      if (speed2 < kSplineMinSpeed2) continue;
-      const double cross = dx * my - dy * mx;
-      if (cross * cross > limit2 * speed2 * speed2 * speed2) return static_cast<int>(m);
+    for (std::size_t b = 0; b < nb; ++b) {
+      int& over = first[batch[b]];
+      over = -1;
+      for (std::size_t m = 0; m < n; ++m) {
+        const std::size_t c = m * nb + b;
+        double tx, ty;  // the spline's tangent at knot m
+        if (m + 1 < n) {
+          tx = sx[c] - hs[c] * (2.0 * mxs[c] + mxs[c + nb]) / 6.0;
+          ty = sy[c] - hs[c] * (2.0 * mys[c] + mys[c + nb]) / 6.0;
+        } else {
+          tx = sx[c - nb] + hs[c - nb] * (mxs[c - nb] + 2.0 * mxs[c]) / 6.0;
+          ty = sy[c - nb] + hs[c - nb] * (mys[c - nb] + 2.0 * mys[c]) / 6.0;
+        }
+        const double speed2 = tx * tx + ty * ty;
+        if (!(speed2 > 1e-12)) continue;
+        const double cross = tx * mys[c] - ty * mxs[c];
+        if (cross * cross > limit2 * speed2 * speed2 * speed2) {
+          over = static_cast<int>(m);
+          break;
+        }
+      }
     }
-    return -1;
   }
 };
 
@@ -308,6 +393,7 @@ struct SampleContext {
   std::vector<double> times;
   std::vector<ObstacleBox> obstacles;
   SplineCheck spline;
+  std::vector<Candidate> profile;  // one longitudinal profile's candidates while they are checked
 };
 
 // The kinematic limits on one state (speed, |acceleration| along the path, |curvature|),
@@ -337,13 +423,15 @@ struct StepLimits {
   }
 };
 
-// Every check of candidate (i, j), step by step with early exit; see RejectReason.
-void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+// Every check of candidate (i, j) but the spline audit, step by step with early exit (see
+// RejectReason); true where it passes them and the spline audit is left to judge it.
+bool check_candidate_steps(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   const ConstraintSettings& cs = ctx.cs;
   const double e = ps.end_offsets[c.offset_index];
   auto reject = [&](RejectReason r, std::size_t k) {
     c.reason = r;
     c.reject_step = static_cast<int>(k);
+    return false;
   };
   const StepLimits limits{cs.max_speed * cs.max_speed, cs.max_accel * cs.max_accel, cs.max_curvature * cs.max_curvature};
   double backed = 0.0;  // distance driven backwards so far
@@ -383,16 +471,19 @@ void check_candidate(Candidate& c, const PathSampling& ps, std::size_t i, Sample
       if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) return reject(RejectReason::Curvature, pt.step);
     }
   }
-  SplineCheck& spline = ctx.spline;
-  if (spline.audit_steps < 3) return;
-  spline.prepare(ps, i);
-  const int knot = spline.first_over(e, cs.max_curvature);
+  return ctx.spline.audit_steps >= 3;
+}
+
+// The spline audit's verdict on candidate c, whose offset the last SplineCheck::check held.
+void apply_spline_verdict(Candidate& c, const PathSampling& ps, const SplineCheck& spline) {
+  const int knot = spline.first[c.offset_index];
   if (knot < 0) return;
   // Reported at the candidate's own step nearest to the first knot over the limit.
   const double t = spline.audit_dt * static_cast<double>(knot + 1);
   std::size_t k = 0;
   while (k + 1 < ps.steps && ps.times[k] < t - 1e-9) ++k;
-  reject(RejectReason::Curvature, k);
+  c.reason = RejectReason::Curvature;
+  c.reject_step = static_cast<int>(k);
 }
 
 // Samples and checks every candidate on one path; appends the path, its summary and its
@@ -510,18 +601,31 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   }
 
   const std::size_t path_index = out.paths.size();
-  ctx.spline.profile = SIZE_MAX;
   const std::shared_ptr<const StateBlock> block = ps;
+  std::vector<Candidate>& profile = ctx.profile;
+  profile.resize(sp.offset_count);
   for (std::size_t i = 0; i < sp.speed_count; ++i) {
+    // Every check but the spline audit per lateral profile; then the audit for those that
+    // pass, their splines together.
+    SplineCheck& spline = ctx.spline;
+    spline.active.clear();
     for (std::size_t j = 0; j < sp.offset_count; ++j) {
-      Candidate c;
+      Candidate& c = profile[j];
+      c = Candidate{};
       c.path = path_index;
       c.speed_index = i;
       c.offset_index = j;
       c.end_speed = ps->end_speeds[i];
       c.end_offset = ps->end_offsets[j];
       c.stop_time = ps->stop_time[i];
-      check_candidate(c, *ps, i, ctx);
+      if (check_candidate_steps(c, *ps, i, ctx)) spline.active.push_back(j);
+    }
+    if (!spline.active.empty()) {
+      spline.check(*ps, i, ctx.cs.max_curvature);
+      for (const std::size_t j : spline.active) apply_spline_verdict(profile[j], *ps, spline);
+    }
+    for (std::size_t j = 0; j < sp.offset_count; ++j) {
+      Candidate& c = profile[j];
       c.states = CandidateStates(block, i * sp.offset_count + j, steps);
       if (c.feasible()) {
         ++summary.feasible;
@@ -535,6 +639,39 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
   }
   out.paths.push_back(summary);
   out.references.push_back(std::move(path));
+}
+
+// The second reference from the target's own state, for a target that turns: its turn rate
+// falls linearly to zero over `unwind_m` (a clothoid from yaw_rate / speed to straight),
+// then straight on, as a car finishing a turn straightens out; the first one
+// (state_reference_path) keeps turning for up to a quarter circle. Between the two lies a
+// car that turns on as it does now and one that leaves the turn within the horizon.
+// Built as state_reference_path is: 1 m steps, exact arcs over each, no smoothing.
+LanePath unwinding_state_path(const TargetState& state, double max_curvature, double unwind_m,
+                              const PathSearchSettings& settings) {
+  double kappa = state.speed > 1e-3 ? state.yaw_rate / state.speed : 0.0;
+  kappa = std::clamp(kappa, -max_curvature, max_curvature);
+  constexpr double kStep = 1.0;
+  Polyline line;
+  const Vec2 back_dir(std::cos(state.heading), std::sin(state.heading));
+  for (double s = -settings.backward_m; s < 0.0; s += kStep) line.push_back(state.position + s * back_dir);
+  Vec2 p = state.position;
+  double h = state.heading;
+  line.push_back(p);
+  for (double s = kStep; s <= settings.forward_m + 1e-9; s += kStep) {
+    // The turn over this step: the integral of kappa (1 - u / unwind_m) over it.
+    const double a = std::min(s - kStep, unwind_m), b = std::min(s, unwind_m);
+    const double turn = kappa * ((b - a) - (b * b - a * a) / (2.0 * std::max(unwind_m, 1e-9)));
+    const double mid = h + 0.5 * turn;
+    p += kStep * Vec2(std::cos(mid), std::sin(mid));
+    h += turn;
+    line.push_back(p);
+  }
+  LanePath path;
+  path.origin = PathOrigin::EstimatedState;
+  path.reference = ReferencePath::from_polyline(line, 0.25, 0.0);
+  path.target_s = path.reference.project(state.position).s;
+  return path;
 }
 
 CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, const GeneratorSettings& settings) {
@@ -571,7 +708,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   const auto sampling_start = Clock::now();
   const SamplingSettings& sp = settings.sampling;
   const ConstraintSettings& cs = settings.constraints;
-  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}};
+  SampleContext ctx{sp, cs, *scene.map, settings.horizon_s, true, {}, {}, {}, {}};
   const double T = settings.horizon_s;
   const std::size_t steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / sp.dt)));
   ctx.times.resize(steps);
@@ -583,7 +720,7 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
   spline.audit_dt = scene.dt;
   spline.audit_steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(T / scene.dt)));
   spline.same_grid = std::abs(scene.dt - sp.dt) < 1e-9 && spline.audit_steps == steps;
-  spline.resize(steps);
+  spline.resize(steps, sp.offset_count);
   // The audit grid read off the candidate's states as position_at (coverage.h) reads them.
   spline.taps.resize(spline.audit_steps);
   for (std::size_t m = 0; m < spline.audit_steps; ++m) {
@@ -623,7 +760,17 @@ CandidateSet run_generator(const Scene& scene, const PredictionSample& sample, c
                                                    0.5 * sp.lane_width);
       });
     }
-    if (add) sample_path(out, std::move(own), ctx);
+    // Where the lanes give nothing feasible, a turning target also gets the reference that
+    // straightens out over the distance it drives in the horizon at its current speed, unless
+    // the two coincide over the reach (a target that barely turns). Beside lane paths the
+    // lanes hold the turns that follow the road.
+    const bool alone = out.feasible.empty();
+    if (add) {
+      LanePath unwinding = unwinding_state_path(out.state, cs.max_curvature, v0 * T, own_length);
+      const bool distinct = alone && !coincide_ahead(own, unwinding, reach, settings.paths.duplicate_m);
+      sample_path(out, std::move(own), ctx);
+      if (distinct) sample_path(out, std::move(unwinding), ctx);
+    }
   }
   if (out.feasible.empty() && sp.state_fallback && ctx.check_surface &&
       out.rejected_by_reason[static_cast<std::size_t>(RejectReason::OffRoad)] > 0) {

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 namespace prime {
 namespace {
 
@@ -39,6 +41,44 @@ std::size_t feasible_changing_lane(const CandidateSet& set, double d0) {
   std::size_t n = 0;
   for (const Candidate& c : set.feasible) n += std::abs(c.end_offset - d0) > 1.0;
   return n;
+}
+
+// A car standing on a lane that bends at radius 12 m (curvature 0.083, a quarter of the
+// limit) pulls away along it, its acceleration rising from zero at 1.5 m/s^3. Curvature is
+// a property of the path: the candidates that follow the lane bend at its curvature however
+// slowly they start, so none is rejected for curvature (measured through a spline in time,
+// their first knot read 79 times the path's curvature and all of them failed).
+TEST(LowSpeed, ACarPullingAwayFromRestAlongABendIsNotRejectedForCurvature) {
+  const double R = 12.0, s0 = 10.0, jerk = 1.5;
+  Polyline bend = arc(R, -0.5 * std::numbers::pi - 40.0 / R, -0.5 * std::numbers::pi + 60.0 / R);
+  auto map = std::make_shared<const LaneMap>(std::vector<LaneSegment>{lane_along(1, bend)},
+                                             std::vector<DrivableArea>{{1, {{-40, -40}, {40, -40}, {40, 40}, {-40, 40}}}});
+  const Scene scene = testing::scene_with_target(map, [&](std::size_t k) {
+    const double t = 0.1 * (static_cast<double>(k) - 19.0);
+    const double s = t <= 0.0 ? s0 : s0 + jerk * t * t * t / 6.0, v = t <= 0.0 ? 0.0 : 0.5 * jerk * t * t;
+    const double a = -0.5 * std::numbers::pi + s / R, heading = a + 0.5 * std::numbers::pi;
+    return testing::TargetStep{Vec2(R * std::cos(a), R * std::sin(a)), heading, v * Vec2(std::cos(heading), std::sin(heading))};
+  });
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_FALSE(set.feasible.empty()) << set.failure;
+  ASSERT_FALSE(set.paths.empty());
+  EXPECT_EQ(set.paths[0].origin, PathOrigin::Lanes);
+  EXPECT_TRUE(set.paths[0].arc_length_lateral);
+  EXPECT_FALSE(set.truth.rejected());
+  // Those that keep the target's offset on the lane (the reference is its smoothed centreline).
+  const double d0 = set.references[0].reference.project(set.state.position).d;
+  std::size_t on_lane = 0, bent_too_far = 0;
+  for (const std::vector<Candidate>* cs : {&set.feasible, &set.rejected})
+    for (const Candidate& c : *cs) {
+      if (c.path != 0 || std::abs(c.end_offset - d0) > 1e-6 || c.end_speed > 8.0) continue;
+      ++on_lane;
+      bent_too_far += c.reason == RejectReason::Curvature;
+    }
+  EXPECT_GT(on_lane, 5u);
+  EXPECT_EQ(bent_too_far, 0u) << "of " << on_lane << " candidates that keep to the lane's centre";
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_FALSE(best->miss) << best->fde;
 }
 
 TEST(LowSpeed, ACarPullingAwayOffCentreGetsFeasibleCandidatesAndKeepsItsOffset) {
@@ -193,10 +233,14 @@ TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {
   ASSERT_FALSE(set.feasible.empty()) << set.failure;
   EXPECT_TRUE(set.failure.empty());
   EXPECT_NE(set.lane_failure.find("no lane within"), std::string::npos) << set.lane_failure;
-  ASSERT_EQ(set.paths.size(), 1u);
-  EXPECT_EQ(set.paths[0].origin, PathOrigin::EstimatedState);
+  // Two references from its state, both marked as such and on no lane: the arc, and the
+  // turn that straightens out within the horizon.
+  ASSERT_EQ(set.paths.size(), 2u);
+  for (const PathSummary& p : set.paths) {
+    EXPECT_EQ(p.origin, PathOrigin::EstimatedState);
+    EXPECT_TRUE(p.lanes.empty());
+  }
   EXPECT_TRUE(set.uses_state_fallback());
-  EXPECT_TRUE(set.paths[0].lanes.empty());
   // Off the known road surface the map cannot judge off-road.
   EXPECT_FALSE(set.road_surface_checked);
   EXPECT_NEAR(set.state.yaw_rate, 8.0 / 25.0, 0.03);
@@ -210,6 +254,52 @@ TEST(StateFallback, ATargetOffTheLaneGraphGetsCandidatesOnAnArcFromItsState) {
   GeneratorSettings off = defaults();
   off.sampling.state_fallback = false;
   EXPECT_TRUE(generate_candidates(scene, sample_at_19(), off).feasible.empty());
+}
+
+// A target off the road surface on a circle of radius 15 m at 10 m/s, until t0; then its turn
+// rate falls linearly to zero over 1.5 s and it drives straight on: a car finishing a turn.
+Scene leaving_a_turn_off_the_map() {
+  const double R = 15.0, v = 10.0, dt = 0.1;
+  Vec2 p(0.0, 60.0 - R);
+  double heading = 0.0;
+  return testing::scene_with_target(straight_map(), [=](std::size_t k) mutable {
+    if (k == 0) {
+      const double a = -0.5 * std::numbers::pi - v * dt * 19.0 / R;  // where it was 1.9 s before t0
+      p = Vec2(R * std::cos(a), 60.0 + R * std::sin(a));
+      heading = a + 0.5 * std::numbers::pi;
+    } else {
+      const double t_after = dt * (static_cast<double>(k) - 19.0);  // of the step's end
+      const double kappa = t_after <= 0.0 ? 1.0 / R : std::max(0.0, 1.0 - (t_after - 0.5 * dt) / 1.5) / R;
+      const double turn = kappa * v * dt;
+      p += v * dt * Vec2(std::cos(heading + 0.5 * turn), std::sin(heading + 0.5 * turn));
+      heading += turn;
+    }
+    return testing::TargetStep{p, heading, v * Vec2(std::cos(heading), std::sin(heading))};
+  });
+}
+
+TEST(StateFallback, ACarStraighteningOutOfATurnOffTheLaneGraphIsCovered) {
+  const Scene scene = leaving_a_turn_off_the_map();
+  const CandidateSet set = generate_candidates(scene, sample_at_19(), defaults());
+  ASSERT_EQ(set.paths.size(), 2u) << set.failure;
+  EXPECT_NEAR(set.state.yaw_rate / set.state.speed, 1.0 / 15.0, 0.01);
+  EXPECT_FALSE(set.truth.rejected());
+  // The arc keeps turning: none of its candidates ends within 2 m of where the car does.
+  std::vector<Candidate> on_arc;
+  for (const Candidate& c : set.feasible)
+    if (c.path == 0) on_arc.push_back(c);
+  ASSERT_FALSE(on_arc.empty());
+  CandidateSet arc_only = set;
+  arc_only.feasible = on_arc;
+  const auto missed = oracle(arc_only, scene, sample_at_19());
+  ASSERT_TRUE(missed);
+  EXPECT_TRUE(missed->miss) << missed->fde;
+  // The reference that straightens out holds it.
+  const auto best = oracle(set, scene, sample_at_19());
+  ASSERT_TRUE(best);
+  EXPECT_FALSE(best->miss) << best->fde;
+  EXPECT_EQ(set.feasible[best->index].path, 1u);
+  std::printf("[ info ] oracle FDE on the arc %.2f m, with the straightening reference %.2f m\n", missed->fde, best->fde);
 }
 
 TEST(LaneAssociation, ATargetInsideAWideLanePolygonFindsItsLane) {
