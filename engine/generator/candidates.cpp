@@ -9,6 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace prime {
 
@@ -225,6 +228,35 @@ class PathSampling final : public StateBlock {
   }
 };
 
+// Two doubles, each operation rounded as the scalar one is (IEEE: no fused multiply-add, no
+// reordering): SSE2 registers where there are, else a plain pair.
+struct Lanes2 {
+#if defined(__SSE2__)
+  __m128d v;
+  static Lanes2 load(const double* p) { return {_mm_loadu_pd(p)}; }
+  static Lanes2 all(double x) { return {_mm_set1_pd(x)}; }
+  void store(double* p) const { _mm_storeu_pd(p, v); }
+  friend Lanes2 operator+(Lanes2 a, Lanes2 b) { return {_mm_add_pd(a.v, b.v)}; }
+  friend Lanes2 operator-(Lanes2 a, Lanes2 b) { return {_mm_sub_pd(a.v, b.v)}; }
+  friend Lanes2 operator*(Lanes2 a, Lanes2 b) { return {_mm_mul_pd(a.v, b.v)}; }
+  friend Lanes2 operator/(Lanes2 a, Lanes2 b) { return {_mm_div_pd(a.v, b.v)}; }
+  friend Lanes2 sqrt(Lanes2 a) { return {_mm_sqrt_pd(a.v)}; }
+  // Bit k set where a's lane k > b's (false for NaN, as the scalar comparison).
+  friend int greater(Lanes2 a, Lanes2 b) { return _mm_movemask_pd(_mm_cmpgt_pd(a.v, b.v)); }
+#else
+  double v[2];
+  static Lanes2 load(const double* p) { return {{p[0], p[1]}}; }
+  static Lanes2 all(double x) { return {{x, x}}; }
+  void store(double* p) const { p[0] = v[0], p[1] = v[1]; }
+  friend Lanes2 operator+(Lanes2 a, Lanes2 b) { return {{a.v[0] + b.v[0], a.v[1] + b.v[1]}}; }
+  friend Lanes2 operator-(Lanes2 a, Lanes2 b) { return {{a.v[0] - b.v[0], a.v[1] - b.v[1]}}; }
+  friend Lanes2 operator*(Lanes2 a, Lanes2 b) { return {{a.v[0] * b.v[0], a.v[1] * b.v[1]}}; }
+  friend Lanes2 operator/(Lanes2 a, Lanes2 b) { return {{a.v[0] / b.v[0], a.v[1] / b.v[1]}}; }
+  friend Lanes2 sqrt(Lanes2 a) { return {{std::sqrt(a.v[0]), std::sqrt(a.v[1])}}; }
+  friend int greater(Lanes2 a, Lanes2 b) { return (a.v[0] > b.v[0]) | (a.v[1] > b.v[1]) << 1; }
+#endif
+};
+
 // The curvature check measures a candidate as the benchmark's audit will: the cubic spline
 // through its positions at the benchmark's steps (`audit_dt`), parametrised by chord length
 // (spline_first_over in feasibility.h), so that between steps and at low speed the
@@ -253,7 +285,7 @@ struct SplineCheck {
   void resize(std::size_t steps, std::size_t offsets) {
     for (auto* v : {&u, &w, &points}) v->resize(audit_steps);
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
-    for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * offsets);
+    for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * (offsets + 1));
     first.resize(offsets);
     active.reserve(offsets);
     batch.reserve(offsets);
@@ -294,8 +326,9 @@ struct SplineCheck {
       if (distinct) batch.push_back(j);
       else first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
-    const std::size_t nb = batch.size();
-    if (nb == 0) return;
+    if (batch.empty()) return;
+    // Slots go in pairs (Lanes2); an odd batch repeats its last offset in a slot nobody reads.
+    const std::size_t nb = batch.size() + batch.size() % 2;
     // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
     double* __restrict xs = px.data();
     double* __restrict ys = py.data();
@@ -306,80 +339,93 @@ struct SplineCheck {
     double* __restrict mxs = mx.data();
     double* __restrict mys = my.data();
     for (std::size_t b = 0; b < nb; ++b) {
-      const double e = ps.end_offsets[batch[b]];
+      const double e = ps.end_offsets[batch[std::min(b, batch.size() - 1)]];
       for (std::size_t m = 0; m < n; ++m) {
         xs[m * nb + b] = u[m].x() + e * w[m].x();
         ys[m * nb + b] = u[m].y() + e * w[m].y();
       }
     }
-    // The arithmetic of solve_chordal_spline (feasibility.cpp), slot by slot.
-    for (std::size_t c = 0; c + nb < n * nb; ++c) {
-      const double ex = xs[c + nb] - xs[c], ey = ys[c + nb] - ys[c];
-      const double q = ex * ex + ey * ey;
-      const double inv = 1.0 / std::sqrt(q);
-      hs[c] = q * inv;
-      sx[c] = ex * inv, sy[c] = ey * inv;
+    // The arithmetic of solve_chordal_spline (feasibility.cpp), two slots at a time, each
+    // operation as the scalar code rounds it.
+    using L = Lanes2;
+    const L one = L::all(1.0), two = L::all(2.0), six = L::all(6.0);
+    for (std::size_t c = 0; c + nb < n * nb; c += 2) {
+      const L ex = L::load(xs + c + nb) - L::load(xs + c), ey = L::load(ys + c + nb) - L::load(ys + c);
+      const L q = ex * ex + ey * ey;
+      const L inv = one / sqrt(q);
+      (q * inv).store(hs + c);
+      (ex * inv).store(sx + c);
+      (ey * inv).store(sy + c);
     }
-    for (std::size_t b = 0; b < nb; ++b) {  // row 1
-      const double h0 = hs[b], h1 = hs[nb + b];
-      const double inv = h1 / ((h0 + h1) * (h0 + 2.0 * h1));
-      cps[nb + b] = (h1 - h0) * (h1 + h0) / h1 * inv;
-      mxs[nb + b] = 6.0 * (sx[nb + b] - sx[b]) * inv;
-      mys[nb + b] = 6.0 * (sy[nb + b] - sy[b]) * inv;
+    for (std::size_t b = 0; b < nb; b += 2) {  // row 1
+      const L h0 = L::load(hs + b), h1 = L::load(hs + nb + b);
+      const L inv = h1 / ((h0 + h1) * (h0 + two * h1));
+      ((h1 - h0) * (h1 + h0) / h1 * inv).store(cps + nb + b);
+      (six * (L::load(sx + nb + b) - L::load(sx + b)) * inv).store(mxs + nb + b);
+      (six * (L::load(sy + nb + b) - L::load(sy + b)) * inv).store(mys + nb + b);
     }
     for (std::size_t m = 2; m + 2 < n; ++m)  // rows 2 .. n-3
-      for (std::size_t b = 0; b < nb; ++b) {
+      for (std::size_t b = 0; b < nb; b += 2) {
         const std::size_t c = m * nb + b, l = c - nb;
-        const double inv = 1.0 / (2.0 * (hs[l] + hs[c]) - hs[l] * cps[l]);
-        cps[c] = hs[c] * inv;
-        mxs[c] = (6.0 * (sx[c] - sx[l]) - hs[l] * mxs[l]) * inv;
-        mys[c] = (6.0 * (sy[c] - sy[l]) - hs[l] * mys[l]) * inv;
+        const L hl = L::load(hs + l), hc = L::load(hs + c);
+        const L inv = one / (two * (hl + hc) - hl * L::load(cps + l));
+        (hc * inv).store(cps + c);
+        ((six * (L::load(sx + c) - L::load(sx + l)) - hl * L::load(mxs + l)) * inv).store(mxs + c);
+        ((six * (L::load(sy + c) - L::load(sy + l)) - hl * L::load(mys + l)) * inv).store(mys + c);
       }
-    for (std::size_t b = 0; b < nb; ++b) {  // row n-2
+    for (std::size_t b = 0; b < nb; b += 2) {  // row n-2
       const std::size_t c = (n - 2) * nb + b, l = c - nb;
-      const double ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
-      const double lo = (ha - hb) * (ha + hb) / ha;
-      const double inv = 1.0 / ((ha + hb) * (2.0 * ha + hb) / ha - lo * cps[l]);
-      mxs[c] = (6.0 * (sx[c] - sx[l]) - lo * mxs[l]) * inv;
-      mys[c] = (6.0 * (sy[c] - sy[l]) - lo * mys[l]) * inv;
+      const L ha = L::load(hs + (n - 3) * nb + b), hb = L::load(hs + (n - 2) * nb + b);
+      const L lo = (ha - hb) * (ha + hb) / ha;
+      const L inv = one / ((ha + hb) * (two * ha + hb) / ha - lo * L::load(cps + l));
+      ((six * (L::load(sx + c) - L::load(sx + l)) - lo * L::load(mxs + l)) * inv).store(mxs + c);
+      ((six * (L::load(sy + c) - L::load(sy + l)) - lo * L::load(mys + l)) * inv).store(mys + c);
     }
     for (std::size_t m = n - 2; m-- > 1;)  // back substitution
-      for (std::size_t b = 0; b < nb; ++b) {
+      for (std::size_t b = 0; b < nb; b += 2) {
         const std::size_t c = m * nb + b;
-        mxs[c] -= cps[c] * mxs[c + nb];
-        mys[c] -= cps[c] * mys[c + nb];
+        const L f = L::load(cps + c);
+        (L::load(mxs + c) - f * L::load(mxs + c + nb)).store(mxs + c);
+        (L::load(mys + c) - f * L::load(mys + c + nb)).store(mys + c);
       }
-    for (std::size_t b = 0; b < nb; ++b) {  // the not-a-knot ends
-      const double h0 = hs[b], h1 = hs[nb + b], ha = hs[(n - 3) * nb + b], hb = hs[(n - 2) * nb + b];
-      mxs[b] = ((h0 + h1) * mxs[nb + b] - h0 * mxs[2 * nb + b]) / h1;
-      mys[b] = ((h0 + h1) * mys[nb + b] - h0 * mys[2 * nb + b]) / h1;
+    for (std::size_t b = 0; b < nb; b += 2) {  // the not-a-knot ends
+      const L h0 = L::load(hs + b), h1 = L::load(hs + nb + b);
+      const L ha = L::load(hs + (n - 3) * nb + b), hb = L::load(hs + (n - 2) * nb + b);
+      (((h0 + h1) * L::load(mxs + nb + b) - h0 * L::load(mxs + 2 * nb + b)) / h1).store(mxs + b);
+      (((h0 + h1) * L::load(mys + nb + b) - h0 * L::load(mys + 2 * nb + b)) / h1).store(mys + b);
       const std::size_t e = (n - 1) * nb + b;
-      mxs[e] = ((ha + hb) * mxs[e - nb] - hb * mxs[e - 2 * nb]) / ha;
-      mys[e] = ((ha + hb) * mys[e - nb] - hb * mys[e - 2 * nb]) / ha;
+      (((ha + hb) * L::load(mxs + e - nb) - hb * L::load(mxs + e - 2 * nb)) / ha).store(mxs + e);
+      (((ha + hb) * L::load(mys + e - nb) - hb * L::load(mys + e - 2 * nb)) / ha).store(mys + e);
     }
-    const double limit2 = limit * limit;
-    for (std::size_t b = 0; b < nb; ++b) {
-      int& over = first[batch[b]];
-      over = -1;
-      for (std::size_t m = 0; m < n; ++m) {
+    // The curvature at every knot of every slot, as spline_first_over judges it (tangent,
+    // then |t x M|^2 against limit^2 |t|^6 where |t|^2 > 1e-12), and each slot's first knot
+    // over the limit.
+    const L limit2 = L::all(limit * limit), tiny = L::all(1e-12);
+    const int none = static_cast<int>(n);
+    for (std::size_t b = 0; b < batch.size(); ++b) first[batch[b]] = none;
+    for (std::size_t m = 0; m < n; ++m)
+      for (std::size_t b = 0; b < nb; b += 2) {
         const std::size_t c = m * nb + b;
-        double tx, ty;  // the spline's tangent at knot m
+        L tx, ty;
         if (m + 1 < n) {
-          tx = sx[c] - hs[c] * (2.0 * mxs[c] + mxs[c + nb]) / 6.0;
-          ty = sy[c] - hs[c] * (2.0 * mys[c] + mys[c + nb]) / 6.0;
+          tx = L::load(sx + c) - L::load(hs + c) * (two * L::load(mxs + c) + L::load(mxs + c + nb)) / six;
+          ty = L::load(sy + c) - L::load(hs + c) * (two * L::load(mys + c) + L::load(mys + c + nb)) / six;
         } else {
-          tx = sx[c - nb] + hs[c - nb] * (mxs[c - nb] + 2.0 * mxs[c]) / 6.0;
-          ty = sy[c - nb] + hs[c - nb] * (mys[c - nb] + 2.0 * mys[c]) / 6.0;
+          const std::size_t l = c - nb;
+          tx = L::load(sx + l) + L::load(hs + l) * (L::load(mxs + l) + two * L::load(mxs + c)) / six;
+          ty = L::load(sy + l) + L::load(hs + l) * (L::load(mys + l) + two * L::load(mys + c)) / six;
         }
-        const double speed2 = tx * tx + ty * ty;
-        if (!(speed2 > 1e-12)) continue;
-        const double cross = tx * mys[c] - ty * mxs[c];
-        if (cross * cross > limit2 * speed2 * speed2 * speed2) {
-          over = static_cast<int>(m);
-          break;
+        const L speed2 = tx * tx + ty * ty;
+        const L cross = tx * L::load(mys + c) - ty * L::load(mxs + c);
+        const int over = greater(speed2, tiny) & greater(cross * cross, limit2 * speed2 * speed2 * speed2);
+        if (over == 0) continue;
+        for (std::size_t k = 0; k < 2 && b + k < batch.size(); ++k) {
+          int& at = first[batch[b + k]];
+          if ((over >> k & 1) && at == none) at = static_cast<int>(m);
         }
       }
-    }
+    for (const std::size_t j : batch)
+      if (first[j] == none) first[j] = -1;
   }
 };
 
