@@ -314,59 +314,61 @@ struct SplineCheck {
     }
     // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
     // points out: those are judged one by one; the others together, slot b of the batch at
-    // [m * nb + b] for knot m.
+    // [m * stride + b] for knot m, written as the points are made. Slots go in pairs
+    // (Lanes2): an odd batch repeats its last slot in one that nobody reads.
+    const std::size_t stride = active.size() + active.size() % 2;
+    double* __restrict xs = px.data();
+    double* __restrict ys = py.data();
     batch.clear();
     for (const std::size_t j : active) {
       const double e = ps.end_offsets[j];
+      const std::size_t slot = batch.size();
       bool distinct = n >= 5;
       for (std::size_t m = 0; m < n; ++m) {
         points[m] = u[m] + e * w[m];
+        xs[m * stride + slot] = points[m].x(), ys[m * stride + slot] = points[m].y();
         distinct = distinct && !(m > 0 && (points[m] - points[m - 1]).squaredNorm() < kSplineMinChord * kSplineMinChord);
       }
       if (distinct) batch.push_back(j);
       else first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
     if (batch.empty()) return;
-    // Slots go in pairs (Lanes2); an odd batch repeats its last offset in a slot nobody reads.
     const std::size_t nb = batch.size() + batch.size() % 2;
+    if (nb > batch.size())
+      for (std::size_t m = 0; m < n; ++m) {
+        xs[m * stride + nb - 1] = xs[m * stride + nb - 2];
+        ys[m * stride + nb - 1] = ys[m * stride + nb - 2];
+      }
     // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
-    double* __restrict xs = px.data();
-    double* __restrict ys = py.data();
     double* __restrict hs = h.data();
     double* __restrict sx = dx.data();
     double* __restrict sy = dy.data();
     double* __restrict cps = cp.data();
     double* __restrict mxs = mx.data();
     double* __restrict mys = my.data();
-    for (std::size_t b = 0; b < nb; ++b) {
-      const double e = ps.end_offsets[batch[std::min(b, batch.size() - 1)]];
-      for (std::size_t m = 0; m < n; ++m) {
-        xs[m * nb + b] = u[m].x() + e * w[m].x();
-        ys[m * nb + b] = u[m].y() + e * w[m].y();
-      }
-    }
     // The arithmetic of solve_chordal_spline (feasibility.cpp), two slots at a time, each
     // operation as the scalar code rounds it.
     using L = Lanes2;
     const L one = L::all(1.0), two = L::all(2.0), six = L::all(6.0);
-    for (std::size_t c = 0; c + nb < n * nb; c += 2) {
-      const L ex = L::load(xs + c + nb) - L::load(xs + c), ey = L::load(ys + c + nb) - L::load(ys + c);
-      const L q = ex * ex + ey * ey;
-      const L inv = one / sqrt(q);
-      (q * inv).store(hs + c);
-      (ex * inv).store(sx + c);
-      (ey * inv).store(sy + c);
-    }
+    for (std::size_t m = 0; m + 1 < n; ++m)
+      for (std::size_t c = m * stride; c < m * stride + nb; c += 2) {
+        const L ex = L::load(xs + c + stride) - L::load(xs + c), ey = L::load(ys + c + stride) - L::load(ys + c);
+        const L q = ex * ex + ey * ey;
+        const L inv = one / sqrt(q);
+        (q * inv).store(hs + c);
+        (ex * inv).store(sx + c);
+        (ey * inv).store(sy + c);
+      }
     for (std::size_t b = 0; b < nb; b += 2) {  // row 1
-      const L h0 = L::load(hs + b), h1 = L::load(hs + nb + b);
+      const L h0 = L::load(hs + b), h1 = L::load(hs + stride + b);
       const L inv = h1 / ((h0 + h1) * (h0 + two * h1));
-      ((h1 - h0) * (h1 + h0) / h1 * inv).store(cps + nb + b);
-      (six * (L::load(sx + nb + b) - L::load(sx + b)) * inv).store(mxs + nb + b);
-      (six * (L::load(sy + nb + b) - L::load(sy + b)) * inv).store(mys + nb + b);
+      ((h1 - h0) * (h1 + h0) / h1 * inv).store(cps + stride + b);
+      (six * (L::load(sx + stride + b) - L::load(sx + b)) * inv).store(mxs + stride + b);
+      (six * (L::load(sy + stride + b) - L::load(sy + b)) * inv).store(mys + stride + b);
     }
     for (std::size_t m = 2; m + 2 < n; ++m)  // rows 2 .. n-3
       for (std::size_t b = 0; b < nb; b += 2) {
-        const std::size_t c = m * nb + b, l = c - nb;
+        const std::size_t c = m * stride + b, l = c - stride;
         const L hl = L::load(hs + l), hc = L::load(hs + c);
         const L inv = one / (two * (hl + hc) - hl * L::load(cps + l));
         (hc * inv).store(cps + c);
@@ -374,8 +376,8 @@ struct SplineCheck {
         ((six * (L::load(sy + c) - L::load(sy + l)) - hl * L::load(mys + l)) * inv).store(mys + c);
       }
     for (std::size_t b = 0; b < nb; b += 2) {  // row n-2
-      const std::size_t c = (n - 2) * nb + b, l = c - nb;
-      const L ha = L::load(hs + (n - 3) * nb + b), hb = L::load(hs + (n - 2) * nb + b);
+      const std::size_t c = (n - 2) * stride + b, l = c - stride;
+      const L ha = L::load(hs + (n - 3) * stride + b), hb = L::load(hs + (n - 2) * stride + b);
       const L lo = (ha - hb) * (ha + hb) / ha;
       const L inv = one / ((ha + hb) * (two * ha + hb) / ha - lo * L::load(cps + l));
       ((six * (L::load(sx + c) - L::load(sx + l)) - lo * L::load(mxs + l)) * inv).store(mxs + c);
@@ -383,19 +385,19 @@ struct SplineCheck {
     }
     for (std::size_t m = n - 2; m-- > 1;)  // back substitution
       for (std::size_t b = 0; b < nb; b += 2) {
-        const std::size_t c = m * nb + b;
+        const std::size_t c = m * stride + b;
         const L f = L::load(cps + c);
-        (L::load(mxs + c) - f * L::load(mxs + c + nb)).store(mxs + c);
-        (L::load(mys + c) - f * L::load(mys + c + nb)).store(mys + c);
+        (L::load(mxs + c) - f * L::load(mxs + c + stride)).store(mxs + c);
+        (L::load(mys + c) - f * L::load(mys + c + stride)).store(mys + c);
       }
     for (std::size_t b = 0; b < nb; b += 2) {  // the not-a-knot ends
-      const L h0 = L::load(hs + b), h1 = L::load(hs + nb + b);
-      const L ha = L::load(hs + (n - 3) * nb + b), hb = L::load(hs + (n - 2) * nb + b);
-      (((h0 + h1) * L::load(mxs + nb + b) - h0 * L::load(mxs + 2 * nb + b)) / h1).store(mxs + b);
-      (((h0 + h1) * L::load(mys + nb + b) - h0 * L::load(mys + 2 * nb + b)) / h1).store(mys + b);
-      const std::size_t e = (n - 1) * nb + b;
-      (((ha + hb) * L::load(mxs + e - nb) - hb * L::load(mxs + e - 2 * nb)) / ha).store(mxs + e);
-      (((ha + hb) * L::load(mys + e - nb) - hb * L::load(mys + e - 2 * nb)) / ha).store(mys + e);
+      const L h0 = L::load(hs + b), h1 = L::load(hs + stride + b);
+      const L ha = L::load(hs + (n - 3) * stride + b), hb = L::load(hs + (n - 2) * stride + b);
+      (((h0 + h1) * L::load(mxs + stride + b) - h0 * L::load(mxs + 2 * stride + b)) / h1).store(mxs + b);
+      (((h0 + h1) * L::load(mys + stride + b) - h0 * L::load(mys + 2 * stride + b)) / h1).store(mys + b);
+      const std::size_t e = (n - 1) * stride + b;
+      (((ha + hb) * L::load(mxs + e - stride) - hb * L::load(mxs + e - 2 * stride)) / ha).store(mxs + e);
+      (((ha + hb) * L::load(mys + e - stride) - hb * L::load(mys + e - 2 * stride)) / ha).store(mys + e);
     }
     // The curvature at every knot of every slot, as spline_first_over judges it (tangent,
     // then |t x M|^2 against limit^2 |t|^6 where |t|^2 > 1e-12), and each slot's first knot
@@ -405,13 +407,13 @@ struct SplineCheck {
     for (std::size_t b = 0; b < batch.size(); ++b) first[batch[b]] = none;
     for (std::size_t m = 0; m < n; ++m)
       for (std::size_t b = 0; b < nb; b += 2) {
-        const std::size_t c = m * nb + b;
+        const std::size_t c = m * stride + b;
         L tx, ty;
         if (m + 1 < n) {
-          tx = L::load(sx + c) - L::load(hs + c) * (two * L::load(mxs + c) + L::load(mxs + c + nb)) / six;
-          ty = L::load(sy + c) - L::load(hs + c) * (two * L::load(mys + c) + L::load(mys + c + nb)) / six;
+          tx = L::load(sx + c) - L::load(hs + c) * (two * L::load(mxs + c) + L::load(mxs + c + stride)) / six;
+          ty = L::load(sy + c) - L::load(hs + c) * (two * L::load(mys + c) + L::load(mys + c + stride)) / six;
         } else {
-          const std::size_t l = c - nb;
+          const std::size_t l = c - stride;
           tx = L::load(sx + l) + L::load(hs + l) * (L::load(mxs + l) + two * L::load(mxs + c)) / six;
           ty = L::load(sy + l) + L::load(hs + l) * (L::load(mys + l) + two * L::load(mys + c)) / six;
         }
