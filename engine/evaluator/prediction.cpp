@@ -51,15 +51,18 @@ ModeChoice greedy_mass_cover(const std::vector<Vec2>& endpoints, const std::vect
   for (std::size_t j = 0; j < n; ++j)
     for (std::size_t q = 0; q < spread; ++q) left[j * spread + q] = scores[j] / static_cast<double>(spread);
   // Each centre's neighbourhood, once: k passes then only sum what is left. A candidate
-  // whose whole ring is inside (or outside) needs no per-point test.
+  // whose whole ring is inside (or outside) needs no per-point test. Squared distances
+  // throughout: no root per pair, and without blur exactly the endpoint test.
   const double r2 = radius_m * radius_m;
+  const double outer2 = (radius_m + blur_m) * (radius_m + blur_m);
+  const double inner2 = blur_m <= radius_m ? (radius_m - blur_m) * (radius_m - blur_m) : -1.0;
   std::vector<std::vector<std::size_t>> near(centres);
   for (std::size_t c = 0; c < centres; ++c) {
     const Vec2& centre = endpoints[order[c]];
     for (std::size_t j = 0; j < n; ++j) {
-      const double d = (endpoints[j] - centre).norm();
-      if (d - blur_m > radius_m) continue;
-      const bool all_inside = d + blur_m <= radius_m;
+      const double d2 = (endpoints[j] - centre).squaredNorm();
+      if (d2 > outer2) continue;
+      const bool all_inside = d2 <= inner2;
       for (std::size_t q = 0; q < spread; ++q)
         if (all_inside || (endpoints[j] + ring[q] - centre).squaredNorm() <= r2) near[c].push_back(j * spread + q);
     }
