@@ -35,14 +35,15 @@ double round_up(double v) {
   return 10 * p;
 }
 
-void check(const ChartSpec& spec) {
+void check(const ChartSpec& spec, bool gaps) {
   if (spec.categories.empty()) throw std::invalid_argument("chart: no category");
   for (const auto& s : spec.series) {
     if (s.values.size() != spec.categories.size())
       throw std::invalid_argument("chart: series '" + s.name + "' has " + std::to_string(s.values.size()) + " values for " +
                                   std::to_string(spec.categories.size()) + " categories");
     for (double v : s.values)
-      if (!std::isfinite(v)) throw std::invalid_argument("chart: series '" + s.name + "' has a non-finite value");
+      if (std::isinf(v) || (std::isnan(v) && !gaps))
+        throw std::invalid_argument("chart: series '" + s.name + "' has a non-finite value");
   }
 }
 
@@ -52,7 +53,8 @@ PlotArea frame(Figure& fig, const ChartSpec& spec, LegendStyle legend_style) {
   fig.title = spec.title;
   double lo = 0.0, hi = 0.0;
   for (const auto& s : spec.series)
-    for (double v : s.values) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (double v : s.values)
+      if (!std::isnan(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   PlotArea a{72.0, spec.width_px - 170.0, 56.0, spec.height_px - 64.0, spec.y_min.value_or(lo), 0.0};
   a.y_max = spec.y_max.value_or(round_up(hi * 1.05));
   if (!(a.y_max > a.y_min)) a.y_max = a.y_min + 1.0;
@@ -84,7 +86,7 @@ void category_label(Figure& fig, double x, const PlotArea& a, const std::string&
 }  // namespace
 
 Figure line_chart(const ChartSpec& spec) {
-  check(spec);
+  check(spec, true);
   Figure fig;
   const PlotArea a = frame(fig, spec, LegendStyle::Line);
   const std::size_t n = spec.categories.size();
@@ -94,10 +96,13 @@ Figure line_chart(const ChartSpec& spec) {
   for (std::size_t i = 0; i < n; ++i) category_label(fig, x_of(i), a, spec.categories[i]);
   Layer& lines = fig.layer("series");
   for (const auto& s : spec.series) {
+    // NaN: not measured there; the line joins the measured values on either side.
     PolylineShape line{{}, solid(s.color, 2.0), {{"series", s.name}}};
-    for (std::size_t i = 0; i < n; ++i) line.points.push_back({x_of(i), a.y_to_world(s.values[i])});
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isnan(s.values[i])) line.points.push_back({x_of(i), a.y_to_world(s.values[i])});
     if (line.points.size() >= 2) lines.primitives.push_back(line);
     for (std::size_t i = 0; i < n; ++i) {
+      if (std::isnan(s.values[i])) continue;
       char value[32];
       std::snprintf(value, sizeof value, "%.4g", s.values[i]);
       lines.primitives.push_back(Marker{{x_of(i), a.y_to_world(s.values[i])}, MarkerShape::Circle, 6.0, s.color, 1.0,
@@ -108,7 +113,7 @@ Figure line_chart(const ChartSpec& spec) {
 }
 
 Figure bar_chart(const ChartSpec& spec) {
-  check(spec);
+  check(spec, false);
   Figure fig;
   const PlotArea a = frame(fig, spec, LegendStyle::Fill);
   const std::size_t n = spec.categories.size(), m = std::max<std::size_t>(1, spec.series.size());

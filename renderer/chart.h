@@ -29,10 +29,12 @@ struct ChartSpec {
 // Colours for series, in order (colour-blind friendly).
 Rgba series_colour(std::size_t i);
 
-// Lines with markers, one per series. Throws std::invalid_argument when a series has not
-// one value per category, a value is not finite, or there is no category.
+// Lines with markers, one per series; a NaN value is a position not measured (no marker; the
+// line joins the values on either side: validation every other epoch). Throws
+// std::invalid_argument when a series has not one value per category, a value is infinite,
+// or there is no category.
 Figure line_chart(const ChartSpec& spec);
-// Grouped bars: per category, one bar per series.
+// Grouped bars: per category, one bar per series (every value finite).
 Figure bar_chart(const ChartSpec& spec);
 
 }  // namespace prime::render

@@ -63,6 +63,40 @@ TEST(Chart, ASeriesOfTheWrongLengthOrANonFiniteValueIsRejected) {
   c = two_series();
   c.series[0].values[1] = std::nan("");
   EXPECT_THROW(bar_chart(c), std::invalid_argument);
+  c = two_series();
+  c.series[0].values[1] = INFINITY;
+  EXPECT_THROW(line_chart(c), std::invalid_argument);
+}
+
+std::vector<const PolylineShape*> lines_of(const Figure& f, const std::string& series) {
+  std::vector<const PolylineShape*> out;
+  for (const auto& layer : f.layers)
+    for (const auto& p : layer.primitives)
+      if (const auto* l = std::get_if<PolylineShape>(&p); l && l->data.count("series") && l->data.at("series") == series)
+        out.push_back(l);
+  return out;
+}
+
+// Validation every other epoch: the values between are not measured, not zero.
+TEST(Chart, ANaNIsNotMeasuredNoMarkerAndTheLineJoinsItsNeighbours) {
+  ChartSpec c;
+  c.categories = {"1", "2", "3", "4", "5", "6"};
+  const double gap = std::nan("");
+  c.series = {{"val", series_colour(0), {gap, 5.0, 4.0, gap, 3.5, 3.0}}};
+  const Figure f = line_chart(c);
+  const auto markers = markers_of(f, "val");
+  ASSERT_EQ(markers.size(), 4u);
+  EXPECT_EQ(markers[0]->data.at("category"), "2");
+  EXPECT_EQ(markers[2]->data.at("category"), "5");
+  const auto lines = lines_of(f, "val");
+  ASSERT_EQ(lines.size(), 1u);
+  ASSERT_EQ(lines[0]->points.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(lines[0]->points[i].x, markers[i]->at.x);
+    EXPECT_DOUBLE_EQ(lines[0]->points[i].y, markers[i]->at.y);
+  }
+  // The gap does not pull the axis to zero or NaN: the top tick is above the largest value.
+  EXPECT_GT(markers[0]->at.y, markers[1]->at.y);
 }
 
 }  // namespace
