@@ -7,6 +7,8 @@
 #include "param_args.h"
 #include "pipeline/scoring.h"
 #include "scene_args.h"
+#include "training_curves.h"
+#include "metrics/paired_bootstrap.h"
 #include "renderer/chart.h"
 #include "renderer/svg.h"
 #include "scene/imperfect_tracking.h"
@@ -174,6 +176,50 @@ std::string variant_name(const ModelSettings& m) {
   return "Base";
 }
 
+// Each variant against the reference (the full model if given, else the last one), on the
+// headline source's samples that both scored: the mean difference of MR6, minFDE6, MR1 and
+// minFDE1 with a 95 % cluster-bootstrap interval (clusters: a target in its scene, since one
+// car's overlapping windows are not independent). An interval that holds 0 means the
+// samples cannot tell the two apart.
+void add_paired_differences(json& out, const std::vector<std::vector<json>>& records, const std::string& headline) {
+  std::size_t reference = records.size() - 1;
+  for (std::size_t i = 0; i < out["variants"].size(); ++i)
+    if (out["variants"][i]["use_f2f"].get<bool>() && out["variants"][i]["use_frenet"].get<bool>()) reference = i;
+  const std::string reference_name = out["variants"][reference]["name"];
+  out["paired_differences"] = {
+      {"reference", reference_name},
+      {"doc", "variant minus reference, mean over the samples both scored, with the 2.5 and 97.5 percentiles of 2000 "
+              "cluster-bootstrap resamples (clusters: a target in its scene; seed 1)"}};
+  const char* metrics[] = {"MR6", "minFDE6", "MR1", "minFDE1"};
+  const auto value = [](const json& m, const char* key) {
+    return m[key].is_boolean() ? (m[key].get<bool>() ? 1.0 : 0.0) : m[key].get<double>();
+  };
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (i == reference) continue;
+    std::map<std::pair<std::string, std::string>, std::size_t> cluster_ids;
+    std::vector<std::size_t> cluster;
+    std::vector<std::vector<double>> a(4), b(4);
+    for (std::size_t n = 0; n < records[i].size() && n < records[reference].size(); ++n) {
+      const json &x = records[i][n], &y = records[reference][n];
+      if (!x.value("scored", false) || !y.value("scored", false) || x.value("source", "") != headline) continue;
+      const json &mx = x["methods"]["prime"], &my = y["methods"]["prime"];
+      const auto key = std::make_pair(x.value("scene", ""), x.value("target", ""));
+      cluster.push_back(cluster_ids.emplace(key, cluster_ids.size()).first->second);
+      for (std::size_t k = 0; k < 4; ++k) {
+        a[k].push_back(value(mx, metrics[k]));
+        b[k].push_back(value(my, metrics[k]));
+      }
+    }
+    if (cluster.empty()) continue;
+    json d{{"reference", reference_name}, {"samples", cluster.size()}, {"clusters", cluster_ids.size()}};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const PairedDifference p = paired_bootstrap(a[k], b[k], cluster);
+      d[metrics[k]] = {{"mean", p.mean}, {"low", p.low}, {"high", p.high}};
+    }
+    out["variants"][i]["vs_reference"] = std::move(d);
+  }
+}
+
 int ablation(const ParsedArgs& args) {
   start_torch_program(args);
   const ParamSet params = params_from_args(args);
@@ -220,6 +266,7 @@ int ablation(const ParsedArgs& args) {
       v["name"] = v["name"].get<std::string>() + " (" + fs::path(v["model"].get<std::string>()).stem().string() + ")";
   const std::string headline = out["variants"][0]["by_source"].contains("real") ? "real" : "synthetic";
   out["headline_source"] = headline;
+  add_paired_differences(out, records, headline);
 
   render::ChartSpec chart;
   chart.title = "Ablations (" + headline + " scenes, " + out["variants"][0]["samples"].dump() + " samples)";
@@ -250,6 +297,49 @@ int ablation(const ParsedArgs& args) {
                 v["parameters"].get<double>() / 1e6, r["p_minADE6"].get<double>(), r["p_minFDE6"].get<double>(),
                 r["MR6"].get<double>(), r["minFDE6"].get<double>(), v["model"].get<std::string>().c_str());
   }
+  for (const auto& v : out["variants"]) {
+    if (!v.contains("vs_reference")) continue;
+    const json& d = v["vs_reference"];
+    std::printf("%s - %s (%zu samples, %zu targets):", v["name"].get<std::string>().c_str(),
+                d["reference"].get<std::string>().c_str(), d["samples"].get<std::size_t>(), d["clusters"].get<std::size_t>());
+    for (const char* m : {"MR6", "minFDE6", "MR1", "minFDE1"})
+      std::printf("  %s %+.3f [%+.3f, %+.3f]", m, d[m]["mean"].get<double>(), d[m]["low"].get<double>(), d[m]["high"].get<double>());
+    std::printf("\n");
+  }
+  return 0;
+}
+
+int curves(const ParsedArgs& args) {
+  const std::vector<std::string> logs = split_list(args.require("logs"));
+  if (logs.empty()) throw UsageError("--logs expects a comma-separated list of training log files");
+  std::vector<std::string> names;
+  if (const auto given = args.get("names")) names = split_list(*given);
+  if (!names.empty() && names.size() != logs.size())
+    throw UsageError("--names gives " + std::to_string(names.size()) + " names for " + std::to_string(logs.size()) + " logs");
+  std::vector<TrainingCurve> runs;
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    runs.push_back(read_training_curve(logs[i], names.empty() ? fs::path(logs[i]).stem().string() : names[i]));
+  const fs::path dir = output_dir(args);
+  json out = training_curves_json(runs);
+  out["logs"] = logs;
+  write_text(dir / "curves.svg", training_curves_svg(runs));
+  write_text(dir / "curves.json", out.dump(2) + "\n");
+  std::cerr << "experiment curves: wrote " << (dir / "curves.json").string() << " and " << (dir / "curves.svg").string() << "\n";
+  if (args.has("json")) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%-16s %6s %11s %22s %9s\n", "run", "epochs", "model epoch", "best val minFDE6 (ep)", "its MR6");
+  for (const auto& r : runs) {
+    std::size_t best = r.epochs.size();
+    for (std::size_t i = 0; i < r.epochs.size(); ++i)
+      if (!std::isnan(r.val_minFDE6[i]) && (best == r.epochs.size() || r.val_minFDE6[i] < r.val_minFDE6[best])) best = i;
+    if (best == r.epochs.size())
+      std::printf("%-16s %6d %11d %22s %9s\n", r.name.c_str(), r.epochs.back(), r.model_epoch, "not validated", "-");
+    else
+      std::printf("%-16s %6d %11d %16.3f (%3d) %9.3f\n", r.name.c_str(), r.epochs.back(), r.model_epoch, r.val_minFDE6[best],
+                  r.epochs[best], r.val_MR6[best]);
+  }
   return 0;
 }
 
@@ -278,7 +368,14 @@ std::vector<CommandSpec> experiment_commands() {
           {"experiment ablation",
            "ablations (Base, +F2F, +SD, full): p-minADE6, p-minFDE6, MR6 and parameter counts of given models, plot",
            common_options({text("models", "PATH[,PATH...]", "model files, e.g. trained with model.use_f2f / model.use_frenet off").needed()}),
-           ablation}};
+           ablation},
+          {"experiment curves",
+           "training curves of one or more `prime train` logs (loss, validation minFDE6 and MR6 per epoch) overlaid: JSON and SVG",
+           {text("logs", "PATH[,PATH...]", "training log files (prime train --log)").needed(),
+            text("names", "A[,B...]", "one name per log (default: each log's file name)"),
+            text("out", "DIR", "folder for curves.json and curves.svg").needed(),
+            flag("json", "print the JSON instead of the table")},
+           curves}};
 }
 
 }  // namespace prime::cli
