@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -329,15 +330,17 @@ int curves(const ParsedArgs& args) {
     std::cout << out.dump(2) << "\n";
     return 0;
   }
-  std::printf("%-16s %6s %11s %22s %9s\n", "run", "epochs", "model epoch", "best val minFDE6 (ep)", "its MR6");
+  int width = 16;
+  for (const auto& r : runs) width = std::max(width, static_cast<int>(r.name.size()));
+  std::printf("%-*s %6s %11s %22s %9s\n", width, "run", "epochs", "model epoch", "best val minFDE6 (ep)", "its MR6");
   for (const auto& r : runs) {
     std::size_t best = r.epochs.size();
     for (std::size_t i = 0; i < r.epochs.size(); ++i)
       if (!std::isnan(r.val_minFDE6[i]) && (best == r.epochs.size() || r.val_minFDE6[i] < r.val_minFDE6[best])) best = i;
     if (best == r.epochs.size())
-      std::printf("%-16s %6d %11d %22s %9s\n", r.name.c_str(), r.epochs.back(), r.model_epoch, "not validated", "-");
+      std::printf("%-*s %6d %11d %22s %9s\n", width, r.name.c_str(), r.epochs.back(), r.model_epoch, "not validated", "-");
     else
-      std::printf("%-16s %6d %11d %16.3f (%3d) %9.3f\n", r.name.c_str(), r.epochs.back(), r.model_epoch, r.val_minFDE6[best],
+      std::printf("%-*s %6d %11d %16.3f (%3d) %9.3f\n", width, r.name.c_str(), r.epochs.back(), r.model_epoch, r.val_minFDE6[best],
                   r.epochs[best], r.val_MR6[best]);
   }
   return 0;

@@ -134,12 +134,14 @@ json metrics_json(const std::vector<Example>& val, const std::vector<ForecastErr
   return {{"samples", n}, {"minADE" + K, ade / d}, {"minFDE" + K, fde / d}, {"MR" + K, miss / d}};
 }
 
-// The log's curves as an SVG beside it (training_log.json -> training_log.svg), redrawn every
-// epoch; a figure that cannot be written costs a warning, never the run.
-void write_curves_beside(const std::string& log_path, const json& log) {
+// The log's curves as an SVG beside it (training_log.json -> training_log.svg), the run named
+// by its model file, redrawn every epoch; a figure that cannot be written costs a warning,
+// never the run.
+void write_curves_beside(const std::string& log_path, const std::string& model_path, const json& log) {
   const std::string svg = std::filesystem::path(log_path).replace_extension(".svg").string();
   try {
-    const std::string text = training_curves_svg({training_curve_from_log(log, "run", log_path)});
+    const std::string name = std::filesystem::path(model_path).stem().string();
+    const std::string text = training_curves_svg({training_curve_from_log(log, name, log_path)});
     std::ofstream out(svg);
     if (!out || !(out << text)) throw std::runtime_error("cannot write " + svg);
   } catch (const std::exception& e) {
@@ -475,7 +477,7 @@ int run_training(const RunContext& run, const Split<Example>& parts, json log, c
     overhead_s = epoch_seconds - stats.seconds;
     if (run.rank != 0) continue;
     write_json(run.log_path, log);
-    write_curves_beside(run.log_path, log);
+    write_curves_beside(run.log_path, run.out_path, log);
     if (!run.quiet) std::fprintf(stderr, "\n");
     std::fprintf(stderr, "epoch %zu: train loss %.4f, %s (%.0f s, %.1f samples/s end to end, %.1f per CPU second of a rank, load %.1f)\n",
                  epoch + 1, stats.loss, summary.c_str(), epoch_seconds, static_cast<double>(stats.samples) / epoch_seconds,

@@ -52,3 +52,12 @@ $P train --data ../shared/data/av2,../shared/data/commonroad --setting interacti
   --epochs 4 --out /tmp/m/prime_interaction.pt --param model.step_norm=1 --param model.candidate_summary=0 --log /tmp/m/prime_interaction_training_log.json \
   --param train.batch=16 --param train.lr_step_epochs=3 --param train.max_candidates=96 --param train.keep_nearest=1 \
   --validate-every 2 --resume --threads 1 --quiet
+
+# Training curves beside each log (LOG.json -> LOG.svg): `prime train` draws them itself after
+# every epoch since 2026-12-16 23:30 UTC; these logs predate that, so they were drawn from
+# the logs with the same code:
+for pair in training_log:prime prime_av2_training_log:prime_av2 prime_interaction_training_log:prime_interaction \
+            regressor_training_log:regressor regressor_av2_training_log:regressor_av2; do
+  log=${pair%%:*}; name=${pair##*:}
+  $P experiment curves --logs samples/model/$log.json --names $name --out /tmp/m/curves_$name && cp /tmp/m/curves_$name/curves.svg samples/model/$log.svg
+done

@@ -169,12 +169,13 @@ TEST(PrimeTrainModelChoice, TheModelFileHoldsTheEpochWithTheLowestValidationMinF
       }
     }
     if (keep_best) EXPECT_NE(best_epoch, 3u) << "the last epoch validated best: the test cannot tell the choices apart";
-    // The curves beside the log: one minFDE6 marker per validated epoch, with its value.
+    // The curves beside the log: one minFDE6 marker per validated epoch, with its value, the
+    // run named by its model file (m.pt).
     const std::string svg = prime::testing::read_file(out.parent_path() / "training_log.svg");
     for (const auto& e : log["epochs"]) {
       char value[32];
       std::snprintf(value, sizeof value, "%.4g", e["val_synthetic"]["minFDE6"].get<double>());
-      const std::string marker = "data-category=\"" + e["epoch"].dump() + "\" data-series=\"run\" data-value=\"" + value + "\"";
+      const std::string marker = "data-category=\"" + e["epoch"].dump() + "\" data-series=\"m\" data-value=\"" + value + "\"";
       EXPECT_NE(svg.find(marker), std::string::npos) << marker;
     }
     const std::size_t expected = keep_best ? best_epoch : 3;
