@@ -152,6 +152,14 @@ TEST(PrimeCliExperiment, AblationNamesVariantsFromTheirArchitectureAndCountsPara
   for (const char* k : {"p_minADE6", "p_minFDE6", "MR6"})
     EXPECT_TRUE(r["variants"][0]["by_source"]["synthetic"].contains(k)) << k;
   EXPECT_TRUE(fs::exists(dir / "ablation.svg"));
+  // The same model twice differs by nothing, and the interval says so.
+  EXPECT_EQ(r["paired_differences"]["reference"], "full (prime)");
+  ASSERT_TRUE(r["variants"][0].contains("vs_reference")) << r["variants"][0].dump();
+  EXPECT_FALSE(r["variants"][1].contains("vs_reference"));
+  const json& d = r["variants"][0]["vs_reference"];
+  EXPECT_EQ(d["samples"], r["variants"][0]["samples"]);  // --limit 4, every one scored
+  for (const char* k : {"MR6", "minFDE6", "MR1", "minFDE1"})
+    for (const char* q : {"mean", "low", "high"}) EXPECT_EQ(d[k][q].get<double>(), 0.0) << k << " " << q;
   const CliRun bad = run_prime("experiment ablation --data " + kSamples + " --models /nonexistent.pt --out " + dir.string());
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.err.find("/nonexistent.pt"), std::string::npos) << bad.err;

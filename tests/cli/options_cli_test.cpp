@@ -60,7 +60,7 @@ TEST(PrimeCliOptions, TopLevelHelpListsEveryCommandAndTheSettingsWithTheirModels
   const CliRun help = run_prime("--help");
   ASSERT_EQ(help.status, 0) << help.err;
   for (const char* command : {"data ls", "data show", "params", "generate", "synth", "render", "train", "predict",
-                              "serve", "eval", "experiment tracking", "experiment ablation"})
+                              "serve", "eval", "experiment tracking", "experiment ablation", "experiment curves"})
     EXPECT_NE(help.out.find("\n  " + std::string(command) + " "), std::string::npos) << command << "\n" << help.out;
   for (const char* setting : {"av1", "av2", "interaction", "prime_av2.pt", "regressor.pt"})
     EXPECT_NE(help.out.find(setting), std::string::npos) << setting;
