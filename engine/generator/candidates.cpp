@@ -175,11 +175,18 @@ class PathSampling final : public StateBlock {
   // d''; `stopped_speed` is the speed of a (nearly) stopped car's sideways slide, or -1.
   void lateral_state(std::size_t i, double e, std::size_t k, double& d, double& dp, double& dpp,
                      double& stopped_speed) const {
+    if (arc[i]) lateral_state_as<true>(i, e, k, d, dp, dpp, stopped_speed);
+    else lateral_state_as<false>(i, e, k, d, dp, dpp, stopped_speed);
+  }
+  // The same where the caller knows arc[i] (the checks' loop over a candidate's steps).
+  template <bool Arc>
+  void lateral_state_as(std::size_t i, double e, std::size_t k, double& d, double& dp, double& dpp,
+                        double& stopped_speed) const {
     const std::size_t ik = i * steps + k;
-    const LateralBasis& b = basis(i, k);
+    const LateralBasis& b = Arc ? lateral_arc[ik] : lateral_time[k];
     d = b.d + e * b.de;
     stopped_speed = -1.0;
-    if (arc[i]) {
+    if (Arc) {
       dp = b.d1 + e * b.d1e;
       dpp = b.d2 + e * b.d2e;
       return;
@@ -347,10 +354,13 @@ struct SplineCheck {
     double* __restrict mxs = mx.data();
     double* __restrict mys = my.data();
     // The arithmetic of solve_chordal_spline (feasibility.cpp), two slots at a time, each
-    // operation as the scalar code rounds it.
+    // operation as the scalar code rounds it. The chords of knot m are made just before the
+    // elimination's row m needs them, and each knot's curvature as soon as back substitution
+    // has its second derivatives: the elimination and the substitution are chains from row to
+    // row, and the chords and curvatures (independent per knot) fill their waits.
     using L = Lanes2;
     const L one = L::all(1.0), two = L::all(2.0), six = L::all(6.0);
-    for (std::size_t m = 0; m + 1 < n; ++m)
+    auto chords = [&](std::size_t m) {
       for (std::size_t c = m * stride; c < m * stride + nb; c += 2) {
         const L ex = L::load(xs + c + stride) - L::load(xs + c), ey = L::load(ys + c + stride) - L::load(ys + c);
         const L q = ex * ex + ey * ey;
@@ -359,6 +369,9 @@ struct SplineCheck {
         (ex * inv).store(sx + c);
         (ey * inv).store(sy + c);
       }
+    };
+    chords(0);
+    chords(1);
     for (std::size_t b = 0; b < nb; b += 2) {  // row 1
       const L h0 = L::load(hs + b), h1 = L::load(hs + stride + b);
       const L inv = h1 / ((h0 + h1) * (h0 + two * h1));
@@ -366,7 +379,8 @@ struct SplineCheck {
       (six * (L::load(sx + stride + b) - L::load(sx + b)) * inv).store(mxs + stride + b);
       (six * (L::load(sy + stride + b) - L::load(sy + b)) * inv).store(mys + stride + b);
     }
-    for (std::size_t m = 2; m + 2 < n; ++m)  // rows 2 .. n-3
+    for (std::size_t m = 2; m + 2 < n; ++m) {  // rows 2 .. n-3
+      chords(m);
       for (std::size_t b = 0; b < nb; b += 2) {
         const std::size_t c = m * stride + b, l = c - stride;
         const L hl = L::load(hs + l), hc = L::load(hs + c);
@@ -375,6 +389,8 @@ struct SplineCheck {
         ((six * (L::load(sx + c) - L::load(sx + l)) - hl * L::load(mxs + l)) * inv).store(mxs + c);
         ((six * (L::load(sy + c) - L::load(sy + l)) - hl * L::load(mys + l)) * inv).store(mys + c);
       }
+    }
+    chords(n - 2);
     for (std::size_t b = 0; b < nb; b += 2) {  // row n-2
       const std::size_t c = (n - 2) * stride + b, l = c - stride;
       const L ha = L::load(hs + (n - 3) * stride + b), hb = L::load(hs + (n - 2) * stride + b);
@@ -383,29 +399,13 @@ struct SplineCheck {
       ((six * (L::load(sx + c) - L::load(sx + l)) - lo * L::load(mxs + l)) * inv).store(mxs + c);
       ((six * (L::load(sy + c) - L::load(sy + l)) - lo * L::load(mys + l)) * inv).store(mys + c);
     }
-    for (std::size_t m = n - 2; m-- > 1;)  // back substitution
-      for (std::size_t b = 0; b < nb; b += 2) {
-        const std::size_t c = m * stride + b;
-        const L f = L::load(cps + c);
-        (L::load(mxs + c) - f * L::load(mxs + c + stride)).store(mxs + c);
-        (L::load(mys + c) - f * L::load(mys + c + stride)).store(mys + c);
-      }
-    for (std::size_t b = 0; b < nb; b += 2) {  // the not-a-knot ends
-      const L h0 = L::load(hs + b), h1 = L::load(hs + stride + b);
-      const L ha = L::load(hs + (n - 3) * stride + b), hb = L::load(hs + (n - 2) * stride + b);
-      (((h0 + h1) * L::load(mxs + stride + b) - h0 * L::load(mxs + 2 * stride + b)) / h1).store(mxs + b);
-      (((h0 + h1) * L::load(mys + stride + b) - h0 * L::load(mys + 2 * stride + b)) / h1).store(mys + b);
-      const std::size_t e = (n - 1) * stride + b;
-      (((ha + hb) * L::load(mxs + e - stride) - hb * L::load(mxs + e - 2 * stride)) / ha).store(mxs + e);
-      (((ha + hb) * L::load(mys + e - stride) - hb * L::load(mys + e - 2 * stride)) / ha).store(mys + e);
-    }
-    // The curvature at every knot of every slot, as spline_first_over judges it (tangent,
-    // then |t x M|^2 against limit^2 |t|^6 where |t|^2 > 1e-12), and each slot's first knot
-    // over the limit.
+    // The curvature at knot m of every slot, as spline_first_over judges it (tangent, then
+    // |t x M|^2 against limit^2 |t|^6 where |t|^2 > 1e-12); knots come last to first, so
+    // each slot keeps the lowest knot over the limit.
     const L limit2 = L::all(limit * limit), tiny = L::all(1e-12);
     const int none = static_cast<int>(n);
     for (std::size_t b = 0; b < batch.size(); ++b) first[batch[b]] = none;
-    for (std::size_t m = 0; m < n; ++m)
+    auto curvature = [&](std::size_t m) {
       for (std::size_t b = 0; b < nb; b += 2) {
         const std::size_t c = m * stride + b;
         L tx, ty;
@@ -421,11 +421,35 @@ struct SplineCheck {
         const L cross = tx * L::load(mys + c) - ty * L::load(mxs + c);
         const int over = greater(speed2, tiny) & greater(cross * cross, limit2 * speed2 * speed2 * speed2);
         if (over == 0) continue;
-        for (std::size_t k = 0; k < 2 && b + k < batch.size(); ++k) {
-          int& at = first[batch[b + k]];
-          if ((over >> k & 1) && at == none) at = static_cast<int>(m);
-        }
+        for (std::size_t k = 0; k < 2 && b + k < batch.size(); ++k)
+          if (over >> k & 1) first[batch[b + k]] = static_cast<int>(m);
       }
+    };
+    for (std::size_t m = n - 2; m-- > 1;) {  // back substitution
+      for (std::size_t b = 0; b < nb; b += 2) {
+        const std::size_t c = m * stride + b;
+        const L f = L::load(cps + c);
+        (L::load(mxs + c) - f * L::load(mxs + c + stride)).store(mxs + c);
+        (L::load(mys + c) - f * L::load(mys + c + stride)).store(mys + c);
+      }
+      if (m + 3 == n) {
+        for (std::size_t b = 0; b < nb; b += 2) {  // the not-a-knot end at knot n-1
+          const L ha = L::load(hs + (n - 3) * stride + b), hb = L::load(hs + (n - 2) * stride + b);
+          const std::size_t e = (n - 1) * stride + b;
+          (((ha + hb) * L::load(mxs + e - stride) - hb * L::load(mxs + e - 2 * stride)) / ha).store(mxs + e);
+          (((ha + hb) * L::load(mys + e - stride) - hb * L::load(mys + e - 2 * stride)) / ha).store(mys + e);
+        }
+        curvature(n - 1);
+      }
+      curvature(m + 1);  // its second derivatives and the next knot's are final now
+    }
+    for (std::size_t b = 0; b < nb; b += 2) {  // the not-a-knot end at knot 0
+      const L h0 = L::load(hs + b), h1 = L::load(hs + stride + b);
+      (((h0 + h1) * L::load(mxs + stride + b) - h0 * L::load(mxs + 2 * stride + b)) / h1).store(mxs + b);
+      (((h0 + h1) * L::load(mys + stride + b) - h0 * L::load(mys + 2 * stride + b)) / h1).store(mys + b);
+    }
+    curvature(1);
+    curvature(0);
     for (const std::size_t j : batch)
       if (first[j] == none) first[j] = -1;
   }
@@ -471,9 +495,41 @@ struct StepLimits {
   }
 };
 
-// Every check of candidate (i, j) but the spline audit, step by step with early exit (see
-// RejectReason); true where it passes them and the spline audit is left to judge it.
-bool check_candidate_steps(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+// The path of a d(s) profile between the steps, for candidate c that passed every step:
+// kappa hyp^3 = d'' (1 - kappa_r d) + (kappa_r d)' d' + kappa_r hyp^2 (frenet.h), squared
+// against the limit. True where it passes and the spline audit is left to judge it.
+bool check_path_between_steps(Candidate& c, const PathSampling& ps, std::size_t i, const SampleContext& ctx) {
+  if (ps.path_checked[i]) {
+    const double e = ps.end_offsets[c.offset_index];
+    const double limit2 = ctx.cs.max_curvature * ctx.cs.max_curvature;
+    for (std::size_t m = 0; m < ps.steps; ++m) {
+      const PathSampling::PathPoint& pt = ps.path_points[i * ps.steps + m];
+      const LateralBasis& b = pt.lateral;
+      const double d = b.d + e * b.de, dp = b.d1 + e * b.d1e, dpp = b.d2 + e * b.d2e;
+      const double one_minus = 1.0 - pt.ref.kappa * d;
+      if (!(one_minus > 1e-6)) {
+        c.reason = RejectReason::Singular;
+        c.reject_step = static_cast<int>(pt.step);
+        return false;
+      }
+      const double hyp2 = one_minus * one_minus + dp * dp;
+      const double bend = dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp + pt.ref.kappa * hyp2;
+      if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) {
+        c.reason = RejectReason::Curvature;
+        c.reject_step = static_cast<int>(pt.step);
+        return false;
+      }
+    }
+  }
+  return ctx.spline.audit_steps >= 3;
+}
+
+// Every check of candidate (i, j) at its steps, step by step with early exit (see
+// RejectReason); true where it passes them all. Instantiated for what is fixed over a
+// longitudinal profile (d(s) or d(t); the road surface judged; static obstacles around),
+// so that the loop over the steps tests none of it.
+template <bool Arc, bool Surface, bool Obstacles>
+bool check_steps(Candidate& c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   const ConstraintSettings& cs = ctx.cs;
   const double e = ps.end_offsets[c.offset_index];
   auto reject = [&](RejectReason r, std::size_t k) {
@@ -487,15 +543,14 @@ bool check_candidate_steps(Candidate& c, const PathSampling& ps, std::size_t i, 
     const std::size_t ik = i * ps.steps + k;
     const ReferencePoint& r = ps.ref[ik];
     double d, dp, dpp, stopped_speed;
-    ps.lateral_state(i, e, k, d, dp, dpp, stopped_speed);
+    ps.lateral_state_as<Arc>(i, e, k, d, dp, dpp, stopped_speed);
     // As the states are made (frenet_to_cartesian_arc; a singular one keeps the reference's).
     const bool singular = !(1.0 - r.kappa * d > 1e-6);
     const Vec2 p = singular ? r.position : Vec2(r.position + d * Vec2(-r.sin_heading, r.cos_heading));
-    if (cs.environment) {
-      if (ctx.check_surface && off_mapped_road(ctx.map, p)) return reject(RejectReason::OffRoad, k);
+    if (Surface && off_mapped_road(ctx.map, p)) return reject(RejectReason::OffRoad, k);
+    if (Obstacles)
       for (const ObstacleBox& box : ctx.obstacles)
         if (box.contains(p)) return reject(RejectReason::Obstacle, k);
-    }
     if (singular) return reject(RejectReason::Singular, k);
     if (ps.s_d[ik] < -kReverseSpeed) {
       backed += -ps.s_d[ik] * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
@@ -504,22 +559,140 @@ bool check_candidate_steps(Candidate& c, const PathSampling& ps, std::size_t i, 
     if (const RejectReason why = limits.check(r, ps.s_d[ik], ps.s_dd[ik], d, dp, dpp, stopped_speed); why != RejectReason::None)
       return reject(why, k);
   }
-  if (ps.path_checked[i]) {
-    // The path of a d(s) profile between the steps: kappa hyp^3 = d'' (1 - kappa_r d) +
-    // (kappa_r d)' d' + kappa_r hyp^2 (frenet.h), squared against the limit.
-    const double limit2 = cs.max_curvature * cs.max_curvature;
-    for (std::size_t m = 0; m < ps.steps; ++m) {
-      const PathSampling::PathPoint& pt = ps.path_points[i * ps.steps + m];
-      const LateralBasis& b = pt.lateral;
-      const double d = b.d + e * b.de, dp = b.d1 + e * b.d1e, dpp = b.d2 + e * b.d2e;
-      const double one_minus = 1.0 - pt.ref.kappa * d;
-      if (!(one_minus > 1e-6)) return reject(RejectReason::Singular, pt.step);
-      const double hyp2 = one_minus * one_minus + dp * dp;
-      const double bend = dpp * one_minus + (pt.ref.dkappa * d + pt.ref.kappa * dp) * dp + pt.ref.kappa * hyp2;
-      if (bend * bend > limit2 * hyp2 * hyp2 * hyp2) return reject(RejectReason::Curvature, pt.step);
+  return true;
+}
+
+// The same for two candidates of profile i at once, c[0] and c[1], one per lane of Lanes2:
+// each lane's arithmetic is check_steps' and StepLimits::check's, operation for operation,
+// so each gets the verdict (reason and step) it gets alone; the step's shared values
+// (reference point, basis, arc-length rates, distance backed up) are read once. The
+// limits are computed at every step for both lanes and then judged in check_steps' order.
+// Bit l of the result is set where c[l] passes every step.
+template <bool Arc, bool Surface, bool Obstacles>
+int check_steps_pair(Candidate* c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+  using L = Lanes2;
+  const ConstraintSettings& cs = ctx.cs;
+  const double offsets[2] = {ps.end_offsets[c[0].offset_index], ps.end_offsets[c[1].offset_index]};
+  const L e = L::load(offsets);
+  const L one = L::all(1.0), regular_margin = L::all(1e-6);
+  const L speed2 = L::all(cs.max_speed * cs.max_speed), accel2 = L::all(cs.max_accel * cs.max_accel),
+          kappa2 = L::all(cs.max_curvature * cs.max_curvature);
+  int alive = 3;
+  double backed = 0.0;  // distance driven backwards so far (the same for every offset)
+  for (std::size_t k = 0; k < ps.steps; ++k) {
+    const std::size_t ik = i * ps.steps + k;
+    const ReferencePoint& r = ps.ref[ik];
+    const LateralBasis& b = Arc ? ps.lateral_arc[ik] : ps.lateral_time[k];
+    const double s_d = ps.s_d[ik], s_dd = ps.s_dd[ik];
+    // PathSampling::lateral_state.
+    const L d = L::all(b.d) + e * L::all(b.de);
+    L dp, dpp, speed_sq;
+    bool stopped = false;
+    if (Arc) {
+      dp = L::all(b.d1) + e * L::all(b.d1e);
+      dpp = L::all(b.d2) + e * L::all(b.d2e);
+    } else {
+      const L d_d = L::all(b.d1) + e * L::all(b.d1e), d_dd = L::all(b.d2) + e * L::all(b.d2e);
+      const double inv = ps.inv_s_d[ik];
+      dp = d_d * L::all(inv);
+      dpp = (d_dd - dp * L::all(s_dd)) * L::all(inv) * L::all(inv);
+      if (inv == 0.0) {
+        double slide[2];
+        d_d.store(slide);
+        slide[0] = std::abs(slide[0]), slide[1] = std::abs(slide[1]);
+        speed_sq = L::load(slide) * L::load(slide);
+        stopped = true;
+      }
     }
+    // StepLimits::check.
+    const L one_minus = one - L::all(r.kappa) * d;
+    const int singular = ~greater(one_minus, regular_margin) & 3;
+    const L kappa_r_d_prime = L::all(r.dkappa) * d + L::all(r.kappa) * dp;
+    const L hyp2 = one_minus * one_minus + dp * dp;
+    if (!stopped) speed_sq = L::all(s_d * s_d) * hyp2;
+    const L a = dpp * one_minus + kappa_r_d_prime * dp;
+    const L scaled = L::all(s_dd) * one_minus * hyp2 + L::all(s_d * s_d) * (dp * a - kappa_r_d_prime * hyp2);
+    const L bend = a + L::all(r.kappa) * hyp2;
+    const int speed = greater(speed_sq, speed2);
+    const int accel = greater(scaled * scaled, accel2 * one_minus * one_minus * hyp2);
+    const int curvature = greater(bend * bend, kappa2 * hyp2 * hyp2 * hyp2);
+    // The environment at the state's position (a singular one keeps the reference's).
+    int off_road = 0, obstacle = 0;
+    if (Surface || Obstacles) {
+      double px[2], py[2];
+      (L::all(r.position.x()) + d * L::all(-r.sin_heading)).store(px);
+      (L::all(r.position.y()) + d * L::all(r.cos_heading)).store(py);
+      for (int l = 0; l < 2; ++l) {
+        if (!(alive >> l & 1)) continue;
+        const Vec2 p = (singular >> l & 1) ? r.position : Vec2(px[l], py[l]);
+        if (Surface && off_mapped_road(ctx.map, p)) {
+          off_road |= 1 << l;
+          continue;
+        }
+        if (Obstacles)
+          for (const ObstacleBox& box : ctx.obstacles)
+            if (box.contains(p)) {
+              obstacle |= 1 << l;
+              break;
+            }
+      }
+    }
+    bool reverse = false;
+    if (s_d < -kReverseSpeed) {
+      backed += -s_d * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
+      reverse = backed > cs.reverse_distance;
+    }
+    const int failed = (off_road | obstacle | singular | (reverse ? 3 : 0) | speed | accel | curvature) & alive;
+    if (failed == 0) continue;
+    for (int l = 0; l < 2; ++l) {
+      if (!(failed >> l & 1)) continue;
+      const int bit = 1 << l;
+      c[l].reason = (off_road & bit)    ? RejectReason::OffRoad
+                    : (obstacle & bit)  ? RejectReason::Obstacle
+                    : (singular & bit)  ? RejectReason::Singular
+                    : reverse           ? RejectReason::Reverse
+                    : (speed & bit)     ? RejectReason::Speed
+                    : (accel & bit)     ? RejectReason::Acceleration
+                                        : RejectReason::Curvature;
+      c[l].reject_step = static_cast<int>(k);
+    }
+    alive &= ~failed;
+    if (alive == 0) break;
   }
-  return ctx.spline.audit_steps >= 3;
+  return alive;
+}
+
+// Every check of one longitudinal profile's candidates but the spline audit; appends to
+// `active` the offsets of those that the audit is left to judge.
+template <bool Arc, bool Surface, bool Obstacles>
+void check_profile(Candidate* profile, std::size_t count, const PathSampling& ps, std::size_t i, SampleContext& ctx,
+                   std::vector<std::size_t>& active) {
+  std::size_t j = 0;
+  for (; j + 1 < count; j += 2) {
+    const int pass = check_steps_pair<Arc, Surface, Obstacles>(profile + j, ps, i, ctx);
+    for (std::size_t l = 0; l < 2; ++l)
+      if ((pass >> l & 1) && check_path_between_steps(profile[j + l], ps, i, ctx)) active.push_back(j + l);
+  }
+  if (j < count && check_steps<Arc, Surface, Obstacles>(profile[j], ps, i, ctx) &&
+      check_path_between_steps(profile[j], ps, i, ctx))
+    active.push_back(j);
+}
+
+void check_profile_steps(Candidate* profile, std::size_t count, const PathSampling& ps, std::size_t i, SampleContext& ctx,
+                         std::vector<std::size_t>& active) {
+  const bool surface = ctx.cs.environment && ctx.check_surface;
+  const bool obstacles = ctx.cs.environment && !ctx.obstacles.empty();
+  const int which = (ps.arc[i] ? 4 : 0) + (surface ? 2 : 0) + (obstacles ? 1 : 0);
+  switch (which) {
+    case 0: return check_profile<false, false, false>(profile, count, ps, i, ctx, active);
+    case 1: return check_profile<false, false, true>(profile, count, ps, i, ctx, active);
+    case 2: return check_profile<false, true, false>(profile, count, ps, i, ctx, active);
+    case 3: return check_profile<false, true, true>(profile, count, ps, i, ctx, active);
+    case 4: return check_profile<true, false, false>(profile, count, ps, i, ctx, active);
+    case 5: return check_profile<true, false, true>(profile, count, ps, i, ctx, active);
+    case 6: return check_profile<true, true, false>(profile, count, ps, i, ctx, active);
+    default: return check_profile<true, true, true>(profile, count, ps, i, ctx, active);
+  }
 }
 
 // The spline audit's verdict on candidate c, whose offset the last SplineCheck::check held.
@@ -666,8 +839,8 @@ void sample_path(CandidateSet& out, LanePath&& path, SampleContext& ctx) {
       c.end_speed = ps->end_speeds[i];
       c.end_offset = ps->end_offsets[j];
       c.stop_time = ps->stop_time[i];
-      if (check_candidate_steps(c, *ps, i, ctx)) spline.active.push_back(j);
     }
+    check_profile_steps(profile.data(), sp.offset_count, *ps, i, ctx, spline.active);
     if (!spline.active.empty()) {
       spline.check(*ps, i, ctx.cs.max_curvature);
       for (const std::size_t j : spline.active) apply_spline_verdict(profile[j], *ps, spline);
