@@ -121,6 +121,8 @@ void LaneMap::build_surface() {
   surface_origin_ = bounds_.min - Vec2(1.0, 1.0);
   surface_w_ = static_cast<std::size_t>(std::ceil((extent.x() + 2.0) / surface_resolution_));
   surface_h_ = static_cast<std::size_t>(std::ceil((extent.y() + 2.0) / surface_resolution_));
+  surface_w_cells_ = static_cast<double>(surface_w_);
+  surface_h_cells_ = static_cast<double>(surface_h_);
   surface_.assign(surface_w_ * surface_h_, 0);
   if (!areas_.empty()) {
     // Spans only ever set cells, so overlapping polygons give their union.

@@ -103,9 +103,12 @@ class LaneMap {
   bool on_road_surface(const Vec2& p) const {
     const double fx = (p.x() - surface_origin_.x()) * surface_inverse_resolution_;
     const double fy = (p.y() - surface_origin_.y()) * surface_inverse_resolution_;
-    if (!(fx >= 0.0 && fy >= 0.0 && fx < static_cast<double>(surface_w_) && fy < static_cast<double>(surface_h_)))
-      return false;
-    return surface_[static_cast<std::size_t>(fy) * surface_w_ + static_cast<std::size_t>(fx)] != 0;
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < surface_w_cells_ && fy < surface_h_cells_)) return false;
+    // Both below 65536 here (build_surface): a signed 32-bit truncation, one instruction,
+    // where one to an unsigned 64-bit size takes a comparison and a branch each.
+    const auto cx = static_cast<std::size_t>(static_cast<std::int32_t>(fx));
+    const auto cy = static_cast<std::size_t>(static_cast<std::int32_t>(fy));
+    return surface_[cy * surface_w_ + cx] != 0;
   }
   double surface_resolution() const { return surface_resolution_; }
   bool surface_from_drivable_areas() const { return !areas_.empty(); }
@@ -141,6 +144,7 @@ class LaneMap {
   Bounds bounds_;
   std::vector<std::uint8_t> surface_;
   std::size_t surface_w_ = 0, surface_h_ = 0;
+  double surface_w_cells_ = 0.0, surface_h_cells_ = 0.0;  // the same as doubles, for the bounds test
   Vec2 surface_origin_ = Vec2::Zero();
   double surface_resolution_ = 0.2;
   double surface_inverse_resolution_ = 5.0;
