@@ -562,77 +562,93 @@ bool check_steps(Candidate& c, const PathSampling& ps, std::size_t i, SampleCont
   return true;
 }
 
-// The same for two candidates of profile i at once, c[0] and c[1], one per lane of Lanes2:
-// each lane's arithmetic is check_steps' and StepLimits::check's, operation for operation,
-// so each gets the verdict (reason and step) it gets alone; the step's shared values
-// (reference point, basis, arc-length rates, distance backed up) are read once. The
-// limits are computed at every step for both lanes and then judged in check_steps' order.
-// Bit l of the result is set where c[l] passes every step.
-template <bool Arc, bool Surface, bool Obstacles>
-int check_steps_pair(Candidate* c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
+// The same for 2 P candidates of profile i at once, c[0 .. 2 P - 1], two per Lanes2 (lane l
+// of pair q is candidate 2 q + l): each lane's arithmetic is check_steps' and
+// StepLimits::check's, operation for operation, so each gets the verdict (reason and step)
+// it gets alone; the step's shared values (reference point, basis, arc-length rates,
+// distance backed up) are read and broadcast once for all of them. The limits are computed
+// at every step for every lane and then judged in check_steps' order. Bit m of the result
+// is set where c[m] passes every step.
+template <std::size_t P, bool Arc, bool Surface, bool Obstacles>
+int check_steps_lanes(Candidate* c, const PathSampling& ps, std::size_t i, SampleContext& ctx) {
   using L = Lanes2;
+  constexpr int kAll = (1 << (2 * P)) - 1;
   const ConstraintSettings& cs = ctx.cs;
-  const double offsets[2] = {ps.end_offsets[c[0].offset_index], ps.end_offsets[c[1].offset_index]};
-  const L e = L::load(offsets);
+  L e[P];
+  for (std::size_t q = 0; q < P; ++q) {
+    const double offsets[2] = {ps.end_offsets[c[2 * q].offset_index], ps.end_offsets[c[2 * q + 1].offset_index]};
+    e[q] = L::load(offsets);
+  }
   const L one = L::all(1.0), regular_margin = L::all(1e-6);
   const L speed2 = L::all(cs.max_speed * cs.max_speed), accel2 = L::all(cs.max_accel * cs.max_accel),
           kappa2 = L::all(cs.max_curvature * cs.max_curvature);
-  int alive = 3;
+  int alive = kAll;
   double backed = 0.0;  // distance driven backwards so far (the same for every offset)
   for (std::size_t k = 0; k < ps.steps; ++k) {
     const std::size_t ik = i * ps.steps + k;
     const ReferencePoint& r = ps.ref[ik];
     const LateralBasis& b = Arc ? ps.lateral_arc[ik] : ps.lateral_time[k];
     const double s_d = ps.s_d[ik], s_dd = ps.s_dd[ik];
-    // PathSampling::lateral_state.
-    const L d = L::all(b.d) + e * L::all(b.de);
-    L dp, dpp, speed_sq;
-    bool stopped = false;
-    if (Arc) {
-      dp = L::all(b.d1) + e * L::all(b.d1e);
-      dpp = L::all(b.d2) + e * L::all(b.d2e);
-    } else {
-      const L d_d = L::all(b.d1) + e * L::all(b.d1e), d_dd = L::all(b.d2) + e * L::all(b.d2e);
-      const double inv = ps.inv_s_d[ik];
-      dp = d_d * L::all(inv);
-      dpp = (d_dd - dp * L::all(s_dd)) * L::all(inv) * L::all(inv);
-      if (inv == 0.0) {
-        double slide[2];
-        d_d.store(slide);
-        slide[0] = std::abs(slide[0]), slide[1] = std::abs(slide[1]);
-        speed_sq = L::load(slide) * L::load(slide);
-        stopped = true;
+    const double inv = Arc ? 0.0 : ps.inv_s_d[ik];
+    const bool stopped = !Arc && inv == 0.0;
+    const L bd = L::all(b.d), bde = L::all(b.de), bd1 = L::all(b.d1), bd1e = L::all(b.d1e), bd2 = L::all(b.d2),
+            bd2e = L::all(b.d2e);
+    const L vinv = L::all(inv), vs_dd = L::all(s_dd), vs_d2 = L::all(s_d * s_d);
+    const L kappa = L::all(r.kappa), dkappa = L::all(r.dkappa);
+    const L rx = L::all(r.position.x()), ry = L::all(r.position.y()), nx = L::all(-r.sin_heading), ny = L::all(r.cos_heading);
+    int singular = 0, speed = 0, accel = 0, curvature = 0;
+    double px[2 * P], py[2 * P];
+    for (std::size_t q = 0; q < P; ++q) {
+      // PathSampling::lateral_state.
+      const L d = bd + e[q] * bde;
+      L dp, dpp, speed_sq;
+      if (Arc) {
+        dp = bd1 + e[q] * bd1e;
+        dpp = bd2 + e[q] * bd2e;
+      } else {
+        const L d_d = bd1 + e[q] * bd1e, d_dd = bd2 + e[q] * bd2e;
+        dp = d_d * vinv;
+        dpp = (d_dd - dp * vs_dd) * vinv * vinv;
+        if (stopped) {
+          double slide[2];
+          d_d.store(slide);
+          slide[0] = std::abs(slide[0]), slide[1] = std::abs(slide[1]);
+          speed_sq = L::load(slide) * L::load(slide);
+        }
+      }
+      // StepLimits::check.
+      const L one_minus = one - kappa * d;
+      const L kappa_r_d_prime = dkappa * d + kappa * dp;
+      const L hyp2 = one_minus * one_minus + dp * dp;
+      if (!stopped) speed_sq = vs_d2 * hyp2;
+      const L a = dpp * one_minus + kappa_r_d_prime * dp;
+      const L scaled = vs_dd * one_minus * hyp2 + vs_d2 * (dp * a - kappa_r_d_prime * hyp2);
+      const L bend = a + kappa * hyp2;
+      const int shift = static_cast<int>(2 * q);
+      singular |= (~greater(one_minus, regular_margin) & 3) << shift;
+      speed |= greater(speed_sq, speed2) << shift;
+      accel |= greater(scaled * scaled, accel2 * one_minus * one_minus * hyp2) << shift;
+      curvature |= greater(bend * bend, kappa2 * hyp2 * hyp2 * hyp2) << shift;
+      if (Surface || Obstacles) {
+        (rx + d * nx).store(px + 2 * q);
+        (ry + d * ny).store(py + 2 * q);
       }
     }
-    // StepLimits::check.
-    const L one_minus = one - L::all(r.kappa) * d;
-    const int singular = ~greater(one_minus, regular_margin) & 3;
-    const L kappa_r_d_prime = L::all(r.dkappa) * d + L::all(r.kappa) * dp;
-    const L hyp2 = one_minus * one_minus + dp * dp;
-    if (!stopped) speed_sq = L::all(s_d * s_d) * hyp2;
-    const L a = dpp * one_minus + kappa_r_d_prime * dp;
-    const L scaled = L::all(s_dd) * one_minus * hyp2 + L::all(s_d * s_d) * (dp * a - kappa_r_d_prime * hyp2);
-    const L bend = a + L::all(r.kappa) * hyp2;
-    const int speed = greater(speed_sq, speed2);
-    const int accel = greater(scaled * scaled, accel2 * one_minus * one_minus * hyp2);
-    const int curvature = greater(bend * bend, kappa2 * hyp2 * hyp2 * hyp2);
     // The environment at the state's position (a singular one keeps the reference's).
     int off_road = 0, obstacle = 0;
     if (Surface || Obstacles) {
-      double px[2], py[2];
-      (L::all(r.position.x()) + d * L::all(-r.sin_heading)).store(px);
-      (L::all(r.position.y()) + d * L::all(r.cos_heading)).store(py);
-      for (int l = 0; l < 2; ++l) {
-        if (!(alive >> l & 1)) continue;
-        const Vec2 p = (singular >> l & 1) ? r.position : Vec2(px[l], py[l]);
+      for (std::size_t m = 0; m < 2 * P; ++m) {
+        const int bit = 1 << m;
+        if (!(alive & bit)) continue;
+        const Vec2 p = (singular & bit) ? r.position : Vec2(px[m], py[m]);
         if (Surface && off_mapped_road(ctx.map, p)) {
-          off_road |= 1 << l;
+          off_road |= bit;
           continue;
         }
         if (Obstacles)
           for (const ObstacleBox& box : ctx.obstacles)
             if (box.contains(p)) {
-              obstacle |= 1 << l;
+              obstacle |= bit;
               break;
             }
       }
@@ -642,19 +658,19 @@ int check_steps_pair(Candidate* c, const PathSampling& ps, std::size_t i, Sample
       backed += -s_d * (ps.times[k] - (k > 0 ? ps.times[k - 1] : 0.0));
       reverse = backed > cs.reverse_distance;
     }
-    const int failed = (off_road | obstacle | singular | (reverse ? 3 : 0) | speed | accel | curvature) & alive;
+    const int failed = (off_road | obstacle | singular | (reverse ? kAll : 0) | speed | accel | curvature) & alive;
     if (failed == 0) continue;
-    for (int l = 0; l < 2; ++l) {
-      if (!(failed >> l & 1)) continue;
-      const int bit = 1 << l;
-      c[l].reason = (off_road & bit)    ? RejectReason::OffRoad
+    for (std::size_t m = 0; m < 2 * P; ++m) {
+      const int bit = 1 << m;
+      if (!(failed & bit)) continue;
+      c[m].reason = (off_road & bit)    ? RejectReason::OffRoad
                     : (obstacle & bit)  ? RejectReason::Obstacle
                     : (singular & bit)  ? RejectReason::Singular
                     : reverse           ? RejectReason::Reverse
                     : (speed & bit)     ? RejectReason::Speed
                     : (accel & bit)     ? RejectReason::Acceleration
                                         : RejectReason::Curvature;
-      c[l].reject_step = static_cast<int>(k);
+      c[m].reject_step = static_cast<int>(k);
     }
     alive &= ~failed;
     if (alive == 0) break;
@@ -668,8 +684,13 @@ template <bool Arc, bool Surface, bool Obstacles>
 void check_profile(Candidate* profile, std::size_t count, const PathSampling& ps, std::size_t i, SampleContext& ctx,
                    std::vector<std::size_t>& active) {
   std::size_t j = 0;
+  for (; j + 3 < count; j += 4) {
+    const int pass = check_steps_lanes<2, Arc, Surface, Obstacles>(profile + j, ps, i, ctx);
+    for (std::size_t l = 0; l < 4; ++l)
+      if ((pass >> l & 1) && check_path_between_steps(profile[j + l], ps, i, ctx)) active.push_back(j + l);
+  }
   for (; j + 1 < count; j += 2) {
-    const int pass = check_steps_pair<Arc, Surface, Obstacles>(profile + j, ps, i, ctx);
+    const int pass = check_steps_lanes<1, Arc, Surface, Obstacles>(profile + j, ps, i, ctx);
     for (std::size_t l = 0; l < 2; ++l)
       if ((pass >> l & 1) && check_path_between_steps(profile[j + l], ps, i, ctx)) active.push_back(j + l);
   }
