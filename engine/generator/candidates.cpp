@@ -327,17 +327,28 @@ struct SplineCheck {
     double* __restrict xs = px.data();
     double* __restrict ys = py.data();
     batch.clear();
+    constexpr double kMinChord2 = kSplineMinChord * kSplineMinChord;
     for (const std::size_t j : active) {
       const double e = ps.end_offsets[j];
       const std::size_t slot = batch.size();
-      bool distinct = n >= 5;
-      for (std::size_t m = 0; m < n; ++m) {
-        points[m] = u[m] + e * w[m];
-        xs[m * stride + slot] = points[m].x(), ys[m * stride + slot] = points[m].y();
-        distinct = distinct && !(m > 0 && (points[m] - points[m - 1]).squaredNorm() < kSplineMinChord * kSplineMinChord);
+      // The points as u + e w (Vec2 arithmetic, component by component) and the squared
+      // chords as squaredNorm gives them, without a branch per knot.
+      double x_prev = u[0].x() + e * w[0].x(), y_prev = u[0].y() + e * w[0].y();
+      xs[slot] = x_prev, ys[slot] = y_prev;
+      bool close = false;
+      for (std::size_t m = 1; m < n; ++m) {
+        const double x = u[m].x() + e * w[m].x(), y = u[m].y() + e * w[m].y();
+        xs[m * stride + slot] = x, ys[m * stride + slot] = y;
+        const double cx = x - x_prev, cy = y - y_prev;
+        close |= cx * cx + cy * cy < kMinChord2;
+        x_prev = x, y_prev = y;
       }
-      if (distinct) batch.push_back(j);
-      else first[j] = spline_first_over(points.data(), n, limit, scratch);
+      if (n >= 5 && !close) {
+        batch.push_back(j);
+        continue;
+      }
+      for (std::size_t m = 0; m < n; ++m) points[m] = u[m] + e * w[m];
+      first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
     if (batch.empty()) return;
     const std::size_t nb = batch.size() + batch.size() % 2;
@@ -346,6 +357,24 @@ struct SplineCheck {
         xs[m * stride + nb - 1] = xs[m * stride + nb - 2];
         ys[m * stride + nb - 1] = ys[m * stride + nb - 2];
       }
+    // The solve with its loops over slot pairs unrolled for the usual batch sizes.
+    switch (nb / 2) {
+      case 1: return solve<1>(n, stride, nb, limit);
+      case 2: return solve<2>(n, stride, nb, limit);
+      case 3: return solve<3>(n, stride, nb, limit);
+      case 4: return solve<4>(n, stride, nb, limit);
+      case 5: return solve<5>(n, stride, nb, limit);
+      default: return solve<0>(n, stride, nb, limit);
+    }
+  }
+
+  // The splines of the batch (nb slots at [m * stride + b], padded to pairs): each slot's
+  // first knot over `limit` into `first`. Pairs = nb / 2, or 0 where only known at run time.
+  template <std::size_t Pairs>
+  void solve(std::size_t n, std::size_t stride, std::size_t nb_run, double limit) {
+    const std::size_t nb = Pairs ? 2 * Pairs : nb_run;
+    const double* __restrict xs = px.data();
+    const double* __restrict ys = py.data();
     // Raw pointers: the vectors cannot alias, which the compiler cannot know of members.
     double* __restrict hs = h.data();
     double* __restrict sx = dx.data();
