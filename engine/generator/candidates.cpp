@@ -286,6 +286,7 @@ struct SplineCheck {
   // second derivatives.
   std::vector<double> px, py, h, dx, dy, cp, mx, my;
   std::vector<int> first;  // per offset: first knot over the limit, -1 if none
+  std::vector<int> close;  // per slot pair: bit b set where slot b has a chord below kSplineMinChord
   std::vector<std::size_t> active, batch;  // offsets to check; those solved together
   SplineScratch scratch;
 
@@ -294,6 +295,7 @@ struct SplineCheck {
     for (auto* v : {&step_u, &step_w}) v->resize(steps);
     for (auto* v : {&px, &py, &h, &dx, &dy, &cp, &mx, &my}) v->resize(audit_steps * (offsets + 1));
     first.resize(offsets);
+    close.resize(offsets / 2 + 1);
     active.reserve(offsets);
     batch.reserve(offsets);
     scratch.reserve(audit_steps);
@@ -319,38 +321,31 @@ struct SplineCheck {
         w[m] = step_w[t.k0] + t.w * (step_w[t.k1] - step_w[t.k0]);
       }
     }
-    // Offsets whose positions come within kSplineMinChord of each other (a stop) leave
-    // points out: those are judged one by one; the others together, slot b of the batch at
-    // [m * stride + b] for knot m, written as the points are made. Slots go in pairs
-    // (Lanes2): an odd batch repeats its last slot in one that nobody reads.
+    // The offsets are solved together, slot b of the batch at [m * stride + b] for knot m.
+    // Slots go in pairs (Lanes2): an odd batch repeats its last slot in one that nobody
+    // reads. Those whose positions come within kSplineMinChord of each other (a stop) leave
+    // points out of their spline: the solve flags them, and they are judged one by one.
     const std::size_t stride = active.size() + active.size() % 2;
     double* __restrict xs = px.data();
     double* __restrict ys = py.data();
     batch.clear();
-    constexpr double kMinChord2 = kSplineMinChord * kSplineMinChord;
+    // With fewer than five points the batch's not-a-knot rows do not apply: one by one.
+    if (n < 5) {
+      for (const std::size_t j : active) {
+        for (std::size_t m = 0; m < n; ++m) points[m] = u[m] + ps.end_offsets[j] * w[m];
+        first[j] = spline_first_over(points.data(), n, limit, scratch);
+      }
+      return;
+    }
     for (const std::size_t j : active) {
       const double e = ps.end_offsets[j];
       const std::size_t slot = batch.size();
-      // The points as u + e w (Vec2 arithmetic, component by component) and the squared
-      // chords as squaredNorm gives them, without a branch per knot.
-      double x_prev = u[0].x() + e * w[0].x(), y_prev = u[0].y() + e * w[0].y();
-      xs[slot] = x_prev, ys[slot] = y_prev;
-      bool close = false;
-      for (std::size_t m = 1; m < n; ++m) {
-        const double x = u[m].x() + e * w[m].x(), y = u[m].y() + e * w[m].y();
-        xs[m * stride + slot] = x, ys[m * stride + slot] = y;
-        const double cx = x - x_prev, cy = y - y_prev;
-        close |= cx * cx + cy * cy < kMinChord2;
-        x_prev = x, y_prev = y;
+      for (std::size_t m = 0; m < n; ++m) {  // u + e w, as Vec2 arithmetic makes it
+        xs[m * stride + slot] = u[m].x() + e * w[m].x();
+        ys[m * stride + slot] = u[m].y() + e * w[m].y();
       }
-      if (n >= 5 && !close) {
-        batch.push_back(j);
-        continue;
-      }
-      for (std::size_t m = 0; m < n; ++m) points[m] = u[m] + e * w[m];
-      first[j] = spline_first_over(points.data(), n, limit, scratch);
+      batch.push_back(j);
     }
-    if (batch.empty()) return;
     const std::size_t nb = batch.size() + batch.size() % 2;
     if (nb > batch.size())
       for (std::size_t m = 0; m < n; ++m) {
@@ -359,12 +354,20 @@ struct SplineCheck {
       }
     // The solve with its loops over slot pairs unrolled for the usual batch sizes.
     switch (nb / 2) {
-      case 1: return solve<1>(n, stride, nb, limit);
-      case 2: return solve<2>(n, stride, nb, limit);
-      case 3: return solve<3>(n, stride, nb, limit);
-      case 4: return solve<4>(n, stride, nb, limit);
-      case 5: return solve<5>(n, stride, nb, limit);
-      default: return solve<0>(n, stride, nb, limit);
+      case 1: solve<1>(n, stride, nb, limit); break;
+      case 2: solve<2>(n, stride, nb, limit); break;
+      case 3: solve<3>(n, stride, nb, limit); break;
+      case 4: solve<4>(n, stride, nb, limit); break;
+      case 5: solve<5>(n, stride, nb, limit); break;
+      default: solve<0>(n, stride, nb, limit);
+    }
+    // A slot two of whose points come within kSplineMinChord (a stop) leaves points out of
+    // its spline: judged again by itself (the batch's verdict for it is discarded).
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      if (!(close[b / 2] >> (b % 2) & 1)) continue;
+      const std::size_t j = batch[b];
+      for (std::size_t m = 0; m < n; ++m) points[m] = u[m] + ps.end_offsets[j] * w[m];
+      first[j] = spline_first_over(points.data(), n, limit, scratch);
     }
   }
 
@@ -389,10 +392,15 @@ struct SplineCheck {
     // row, and the chords and curvatures (independent per knot) fill their waits.
     using L = Lanes2;
     const L one = L::all(1.0), two = L::all(2.0), six = L::all(6.0);
+    // Per slot pair, the slots with a squared chord below kSplineMinChord^2 (as squaredNorm
+    // of the points' difference computes it).
+    const L min_chord2 = L::all(kSplineMinChord * kSplineMinChord);
+    for (std::size_t p = 0; p < nb / 2; ++p) close[p] = 0;
     auto chords = [&](std::size_t m) {
       for (std::size_t c = m * stride; c < m * stride + nb; c += 2) {
         const L ex = L::load(xs + c + stride) - L::load(xs + c), ey = L::load(ys + c + stride) - L::load(ys + c);
         const L q = ex * ex + ey * ey;
+        close[(c - m * stride) / 2] |= greater(min_chord2, q);
         const L inv = one / sqrt(q);
         (q * inv).store(hs + c);
         (ex * inv).store(sx + c);
