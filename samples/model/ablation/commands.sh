@@ -1,22 +1,33 @@
 #!/bin/sh
-# Ablation, one recipe: a small net (hidden 32), 4 epochs, lr/10 after 3, train split of the
-# urban sources (AV2, German recordings, INTERACTION); scored on their validation scenes.
-# The four paper variants were trained when model.step_norm defaulted to 0; it is named here
-# so the script reproduces them with today's default (1). Run on the shared 2-core machine at 10:02-10:15 UTC, 2026-12-16; made samples/model/ablation/.
-cd "$(dirname "$0")/../../.."  # the repository root; the models go to ablation/ there
-mkdir -p ablation
+# The paper's ablation (Table 3) with the shipped recipe: each variant is the shipped av1
+# run's first 8 epochs (lr 1e-3 throughout) with model.use_f2f / model.use_frenet switched,
+# two Gloo ranks, the whole `train` split of samples/splits/shared_data.json; Base twice
+# (train.seed 1 and 2) to show how far two runs of one recipe land apart. The full model is
+# samples/model/prime.pt (its run's epoch 8). Trained on the shared 2-core machine,
+# 2026-12-16 19:50-21:32 UTC (+SD, +F2F, Base) and 23:25-23:53 UTC (Base, seed 2), all from
+# one build and one feature cache, i.e. on the candidate sets of the generator before the
+# Hermite reference positions and the chord-length audit (as the shipped model was); scored
+# below on the `val` split with this commit's generator and selection. Made samples/model/ablation/
+# (ablation.json, ablation.svg, curves.json, curves.svg). The models stay outside the
+# repository, in ablation/ at its root. Run from the repository root after building.
+set -e
 P=build/bin/prime
-D=../shared/data/av2,../shared/data/commonroad/germany,../shared/data/interaction
-common="--data $D --split train --epochs 4 --param train.batch=16 --param train.lr_step_epochs=3 --param train.max_candidates=48 --param model.hidden=32 --param model.conv_channels=16 --param model.mlp_hidden=64 --validate-every 4 --quiet --threads 1 --resume"
-for v in "full model.use_f2f=1 model.use_frenet=1 model.step_norm=0" "full_stepnorm model.use_f2f=1 model.use_frenet=1 model.step_norm=1" "base model.use_f2f=0 model.use_frenet=0 model.step_norm=0" "sd model.use_f2f=0 model.use_frenet=1 model.step_norm=0" "f2f model.use_f2f=1 model.use_frenet=0 model.step_norm=0"; do
-  set -- $v
-  name=$1; shift
-  extra=""
-  for p in "$@"; do extra="$extra --param $p"; done
-  echo "== $name $(date -u +%T)"
-  $P train $common $extra --out ablation/$name.pt > ablation/$name.out 2>&1
-  grep "^epoch\|parameters" ablation/$name.out | tail -n 2 | cut -c1-300
-done
-echo "== eval $(date -u +%T)"
-$P experiment ablation --models ablation/base.pt,ablation/f2f.pt,ablation/sd.pt,ablation/full.pt,ablation/full_stepnorm.pt --data ../shared/data --scenes 0a1e6f0a-1817-4a98-b02e-db8c9327d151,DEU_AachenBendplatz-1_90_T-300,DR_USA_Intersection_EP0_000,adcf7d18-0510-35b0-a2fa-b4cea13a6d76 --out samples/model/ablation --json > samples/model/ablation.json 2> samples/model/ablation.err
-echo "== done $(date -u +%T)"
+mkdir -p ablation
+train_variant() {  # name use_f2f use_frenet seed port
+  for r in 0 1; do
+    WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$5 \
+      $P train --data ../shared/data --split train --epochs 8 --out ablation/$1.pt --log ablation/$1_log.json \
+        --param model.use_f2f=$2 --param model.use_frenet=$3 --param train.seed=$4 --param model.step_norm=0 \
+        --param train.batch=16 --param train.lr_step_epochs=8 --param train.max_candidates=96 \
+        --param train.keep_nearest=1 --validate-every 2 --resume --threads 1 --quiet &
+  done; wait
+}
+train_variant sd 0 1 1 29541
+train_variant f2f 1 0 1 29542
+train_variant base 0 0 1 29543
+train_variant base_s2 0 0 2 29571
+$P experiment ablation --data ../shared/data --split val \
+  --models ablation/base.pt,ablation/base_s2.pt,ablation/f2f.pt,ablation/sd.pt,samples/model/prime.pt \
+  --out samples/model/ablation > samples/model/ablation/table.txt
+$P experiment curves --logs ablation/base_log.json,ablation/base_s2_log.json,ablation/f2f_log.json,ablation/sd_log.json,samples/model/training_log.json \
+  --names Base,Base-seed2,+F2F,+SD,full --out samples/model/ablation
