@@ -16,14 +16,18 @@ ChartSpec two_series() {
   return c;
 }
 
-std::vector<const Marker*> markers_of(const Figure& f, const std::string& series) {
-  std::vector<const Marker*> out;
+// The primitives of one kind that a series drew, in order.
+template <class Primitive>
+std::vector<const Primitive*> drawn_by(const Figure& f, const std::string& series) {
+  std::vector<const Primitive*> out;
   for (const auto& layer : f.layers)
     for (const auto& p : layer.primitives)
-      if (const auto* m = std::get_if<Marker>(&p); m && m->data.count("series") && m->data.at("series") == series)
+      if (const auto* m = std::get_if<Primitive>(&p); m && m->data.count("series") && m->data.at("series") == series)
         out.push_back(m);
   return out;
 }
+
+std::vector<const Marker*> markers_of(const Figure& f, const std::string& series) { return drawn_by<Marker>(f, series); }
 
 TEST(Chart, LineMarkersRiseWithTheirValuesAndGoLeftToRight) {
   const Figure f = line_chart(two_series());
@@ -68,15 +72,6 @@ TEST(Chart, ASeriesOfTheWrongLengthOrANonFiniteValueIsRejected) {
   EXPECT_THROW(line_chart(c), std::invalid_argument);
 }
 
-std::vector<const PolylineShape*> lines_of(const Figure& f, const std::string& series) {
-  std::vector<const PolylineShape*> out;
-  for (const auto& layer : f.layers)
-    for (const auto& p : layer.primitives)
-      if (const auto* l = std::get_if<PolylineShape>(&p); l && l->data.count("series") && l->data.at("series") == series)
-        out.push_back(l);
-  return out;
-}
-
 // Validation every other epoch: the values between are not measured, not zero.
 TEST(Chart, ANaNIsNotMeasuredNoMarkerAndTheLineJoinsItsNeighbours) {
   ChartSpec c;
@@ -88,7 +83,7 @@ TEST(Chart, ANaNIsNotMeasuredNoMarkerAndTheLineJoinsItsNeighbours) {
   ASSERT_EQ(markers.size(), 4u);
   EXPECT_EQ(markers[0]->data.at("category"), "2");
   EXPECT_EQ(markers[2]->data.at("category"), "5");
-  const auto lines = lines_of(f, "val");
+  const auto lines = drawn_by<PolylineShape>(f, "val");
   ASSERT_EQ(lines.size(), 1u);
   ASSERT_EQ(lines[0]->points.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
