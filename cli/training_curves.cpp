@@ -44,8 +44,10 @@ TrainingCurve training_curve_from_log(const json& log, const std::string& name, 
     const json& e = log["epochs"][i];
     const std::string where = "epochs[" + std::to_string(i) + "]";
     if (!e.is_object()) bad(file, where, "an object");
-    if (!e.contains("epoch") || !e["epoch"].is_number_integer() || e["epoch"].get<long long>() < 1)
-      bad(file, where + ".epoch", "a whole number >= 1");
+    // train.epochs' range bounds what a log can hold (and the plot's x axis).
+    if (!e.contains("epoch") || !e["epoch"].is_number_integer() || e["epoch"].get<long long>() < 1 ||
+        e["epoch"].get<long long>() > 1000)
+      bad(file, where + ".epoch", "a whole number in [1, 1000]");
     const int epoch = e["epoch"].get<int>();
     if (!c.epochs.empty() && epoch <= c.epochs.back()) bad(file, where + ".epoch", "epochs in increasing order");
     c.epochs.push_back(epoch);

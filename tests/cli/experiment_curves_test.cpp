@@ -65,6 +65,10 @@ TEST(PrimeExperimentCurves, ALogThatIsNotOneIsNamedByFileAndField) {
   run = run_prime("experiment curves --logs " + order.string() + " --out " + (dir / "out").string());
   EXPECT_EQ(run.status, 1);
   EXPECT_NE(run.err.find("epochs[1].epoch: expected epochs in increasing order"), std::string::npos) << run.err;
+  const fs::path huge = write_log(dir, "huge.json", R"({"epochs": [{"epoch": 4000000000}]})");
+  run = run_prime("experiment curves --logs " + huge.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.err.find("epochs[0].epoch: expected a whole number in [1, 1000]"), std::string::npos) << run.err;
   const fs::path text = write_log(dir, "text.json", "epoch 1: loss 2");
   run = run_prime("experiment curves --logs " + text.string() + " --out " + (dir / "out").string());
   EXPECT_EQ(run.status, 1);
