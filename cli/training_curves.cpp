@@ -26,6 +26,11 @@ double number_or_missing(const json& e, const char* key, const std::string& file
   return e[key].get<double>();
 }
 
+// A series with no epoch measured draws nothing and is left out of its panel.
+bool measured_nowhere(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isnan(x); });
+}
+
 json nullable(const std::vector<double>& v) {
   json out = json::array();
   for (double x : v) out.push_back(std::isnan(x) ? json(nullptr) : json(x));
@@ -121,9 +126,7 @@ std::string training_curves_svg(const std::vector<TrainingCurve>& curves) {
         chart.series.push_back({curves[i].name, render::series_colour(i), on_grid(curves[i], curves[i].val_loss)});
     }
     chart.series.erase(std::remove_if(chart.series.begin(), chart.series.end(),
-                                      [](const render::ChartSeries& s) {
-                                        return std::all_of(s.values.begin(), s.values.end(), [](double v) { return std::isnan(v); });
-                                      }),
+                                      [](const render::ChartSeries& s) { return measured_nowhere(s.values); }),
                        chart.series.end());
     fit_y(chart);
     if (!chart.series.empty()) panels.push_back(render::line_chart(chart));
@@ -145,7 +148,7 @@ std::string training_curves_svg(const std::vector<TrainingCurve>& curves) {
     chart.width_px = 560;
     for (std::size_t i = 0; i < curves.size(); ++i) {
       std::vector<double> values = on_grid(curves[i], curves[i].*v.values);
-      if (std::all_of(values.begin(), values.end(), [](double x) { return std::isnan(x); })) continue;
+      if (measured_nowhere(values)) continue;
       chart.series.push_back({curves[i].name, render::series_colour(i), std::move(values)});
     }
     fit_y(chart);
