@@ -18,6 +18,7 @@
 #include "metrics/forecast_metrics.h"
 #include "io/dataset.h"
 #include "model_args.h"
+#include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
 #include "param_args.h"
 #include "scene_args.h"
@@ -274,6 +275,7 @@ std::string metrics_text(const json& m, const std::string& K) {
 
 // What both methods share once the options are read.
 struct RunContext {
+  explicit RunContext(ParamSet p) : params(std::move(p)) {}
   ParamSet params;
   EvaluatorSettings settings;
   SampleSettings sample_settings;
@@ -289,6 +291,7 @@ struct RunContext {
   double cache_mb = 8192;                        // --cache-mb
   std::optional<std::string> feature_cache_dir;  // --feature-cache
   std::optional<std::string> init_from = std::nullopt;  // --init-from
+  std::vector<std::string> mix_settings;                 // --mix-settings
 };
 
 // Every rank's value summed (a world of one: the value itself).
@@ -513,31 +516,43 @@ json run_log(const RunContext& run, const std::vector<std::string>& roots, doubl
   return log;
 }
 
-int train_prime(const ParsedArgs& args, const RunContext& run) {
-  const auto run_start = Clock::now();
-  const EvaluatorSettings& settings = run.settings;
-  // Features once per run: the generator is deterministic, so every epoch reuses each
-  // sample's candidate set and features; only subsampling and augmentation are redrawn.
-  // One network sees one time grid: samples of scenes at another rate (until they are
+// The training examples of one setting: every selected sample of --data through the
+// generator at that setting's lengths, from the feature cache where it holds them.
+struct SettingPass {
+  FeaturePass<TrainingExample> pass;
+  std::size_t other_grid = 0;  // samples of scenes whose time step gives another grid
+  std::size_t cache_bytes = 0;
+  json cache_log;
+};
+
+// params: the run's tunables with the setting's sample.history_s and sample.future_s.
+// cache_bytes_before: what earlier settings' examples already hold of --cache-mb.
+SettingPass collect_setting(const ParsedArgs& args, const RunContext& run, const ParamSet& params,
+                            std::size_t cache_bytes_before) {
+  const EvaluatorSettings settings = EvaluatorSettings::from(params);
+  const SampleSettings sample_settings = SampleSettings::from(params);
+  const GeneratorSettings generator = GeneratorSettings::from(params);
+  // One tensor holds one time grid: samples of scenes at another rate (until they are
   // resampled to the setting's step) are counted and left out.
-  const ModelSetting setting = ModelSetting::requested(run.params);
+  const ModelSetting setting = ModelSetting::requested(params);
   const auto grid_history = static_cast<std::size_t>(std::llround(setting.history_s / setting.step_s));
   const auto grid_future = static_cast<std::size_t>(std::llround(setting.future_s / setting.step_s));
-  std::size_t other_grid = 0;
+  SettingPass out;
+  out.cache_log = {{"budget_mb", run.cache_mb}};
   // The cache (feature_cache.h): in memory within --cache-mb, on disk with --feature-cache.
   const double budget_mb = run.cache_mb;
-  std::size_t cache_bytes = 0, cached_samples = 0;
+  std::size_t cached_samples = 0;
   const auto make = [&](const Scene& scene, const PredictionSample& sample,
                         const CandidateSet& set) -> std::optional<TrainingExample> {
     if (sample.history_steps != grid_history || sample.future_steps != grid_future) {
-      ++other_grid;
+      ++out.other_grid;
       return std::nullopt;
     }
     auto ex = make_training_example(scene, sample, set, settings.model);
     if (ex) {
-      cache_bytes += example_bytes(*ex);
+      out.cache_bytes += example_bytes(*ex);
       ++cached_samples;
-      if (static_cast<double>(cache_bytes) > budget_mb * 1048576.0)
+      if (static_cast<double>(cache_bytes_before + out.cache_bytes) > budget_mb * 1048576.0)
         throw std::runtime_error("the cached candidate sets and features of " + std::to_string(cached_samples) +
                                  " samples pass --cache-mb " + json(run.cache_mb).dump() +
                                  " MB: raise it (as the machine's memory allows) or train on fewer scenes (--split, "
@@ -545,8 +560,8 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
     }
     return ex;
   };
-  FeaturePass<TrainingExample> pass;
-  json cache_log = {{"budget_mb", run.cache_mb}};
+  FeaturePass<TrainingExample>& pass = out.pass;
+  json& cache_log = out.cache_log;
   std::string cache_key;
   const auto cache_start = Clock::now();
   if (run.feature_cache_dir) {
@@ -556,7 +571,7 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
       const std::size_t limit = args.get_count("limit-scenes", SIZE_MAX);
       for (std::size_t i = 0; i < std::min(limit, index.scenes.size()); ++i) entries.push_back(index.scenes[i]);
     }
-    cache_key = feature_cache_key(entries, run.params, {"train.", "predict.", "regressor.", "metrics."});
+    cache_key = feature_cache_key(entries, params, {"train.", "predict.", "regressor.", "metrics."});
     cache_log["file"] = feature_cache_path(*run.feature_cache_dir, cache_key);
     std::string why;
     if (auto cached = read_feature_cache(*run.feature_cache_dir, cache_key, why)) {
@@ -564,12 +579,12 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
       pass.roots = split_list(args.require("data"));
       for (const auto& [name, n] : cached->counts) {
         const auto dot = name.find('.');
-        if (name == "other_grid") other_grid = n;
+        if (name == "other_grid") out.other_grid = n;
         else if (name.substr(dot + 1) == "scenes") pass.counts[name.substr(0, dot)].scenes = n;
         else if (name.substr(dot + 1) == "samples") pass.counts[name.substr(0, dot)].samples = n;
         else if (name.substr(dot + 1) == "skipped") pass.counts[name.substr(0, dot)].skipped = n;
       }
-      for (const auto& ex : pass.examples) cache_bytes += example_bytes(ex);
+      for (const auto& ex : pass.examples) out.cache_bytes += example_bytes(ex);
       pass.seconds = std::chrono::duration<double>(Clock::now() - cache_start).count();
       cache_log["hit"] = true;
       std::cerr << "train: features of " << pass.examples.size() << " samples from " << cache_log["file"].get<std::string>() << "\n";
@@ -581,7 +596,7 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
     }
   }
   if (pass.examples.empty()) {
-    pass = feature_pass<TrainingExample>(args, run.sample_settings, run.generator, run.quiet, make);
+    pass = feature_pass<TrainingExample>(args, sample_settings, generator, run.quiet, make);
     if (run.feature_cache_dir && run.rank == 0) {
       CachedPass cached;
       cached.examples = pass.examples;
@@ -590,18 +605,56 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
         cached.counts[source + ".samples"] = c.samples;
         cached.counts[source + ".skipped"] = c.skipped;
       }
-      cached.counts["other_grid"] = other_grid;
+      cached.counts["other_grid"] = out.other_grid;
       const auto write_start = Clock::now();
       write_feature_cache(*run.feature_cache_dir, cache_key, cached);
       cache_log["write_seconds"] = std::chrono::duration<double>(Clock::now() - write_start).count();
     }
   }
   cache_log["samples"] = pass.examples.size();
-  cache_log["mb"] = static_cast<double>(cache_bytes) / 1048576.0;
-  if (other_grid > 0)
-    std::cerr << "train: " << other_grid << " samples skipped: their scene's time step gives another number of steps than "
-              << grid_history << " + " << grid_future << " (the setting's grid)\n";
+  cache_log["mb"] = static_cast<double>(out.cache_bytes) / 1048576.0;
+  if (out.other_grid > 0)
+    std::cerr << "train: " << out.other_grid << " samples skipped: their scene's time step gives another number of steps than "
+              << grid_history << " + " << grid_future << " (" << setting.describe() << ")\n";
+  return out;
+}
+
+int train_prime(const ParsedArgs& args, const RunContext& run) {
+  const auto run_start = Clock::now();
+  const EvaluatorSettings& settings = run.settings;
+  // Features once per run: the generator is deterministic, so every epoch reuses each
+  // sample's candidate set and features; only subsampling and augmentation are redrawn.
+  SettingPass primary = collect_setting(args, run, run.params, 0);
+  FeaturePass<TrainingExample>& pass = primary.pass;
+  const std::size_t other_grid = primary.other_grid;
+  const json cache_log = primary.cache_log;
   Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
+  // --mix-settings: the training side of other settings' samples joins this one's (the
+  // network reads sequences of any length); validation, the chosen epoch and the model's
+  // recorded setting stay --setting's. Their validation side is dropped, so no validation
+  // scene is trained on at any horizon.
+  json mixed = json::array();
+  std::size_t cache_bytes = primary.cache_bytes;
+  const ModelSetting setting = ModelSetting::requested(run.params);
+  const std::size_t primary_future_steps = static_cast<std::size_t>(std::llround(setting.future_s / setting.step_s));
+  for (const auto& name : run.mix_settings) {
+    ParamSet params = run.params;
+    pipeline::apply_setting(params, name);
+    SettingPass extra = collect_setting(args, run, params, cache_bytes);
+    cache_bytes += extra.cache_bytes;
+    Split<TrainingExample> extra_parts =
+        split_examples(extra.pass, settings.train.val_fraction, settings.train.seed, run.split);
+    mixed.push_back({{"setting", json::parse(ModelSetting::requested(params).to_json())},
+                     {"train_samples", extra_parts.train.size()},
+                     {"val_samples_left_out", extra_parts.val.size()},
+                     {"samples_skipped_other_steps", extra.other_grid},
+                     {"feature_seconds", extra.pass.seconds},
+                     {"feature_cache", extra.cache_log}});
+    if (!run.quiet)
+      std::cerr << "train: + " << extra_parts.train.size() << " training samples at " << ModelSetting::requested(params).describe()
+                << " (--mix-settings; their " << extra_parts.val.size() << " validation samples left out)\n";
+    for (auto& ex : extra_parts.train) parts.train.push_back(std::move(ex));
+  }
 
   // --init-from: fine-tune another model's weights (same architecture, or one that adds
   // zero-started parts such as model.candidate_summary; any setting). The network reads
@@ -613,9 +666,13 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   model.set_trained_setting(ModelSetting::requested(run.params));
   Trainer trainer(model, settings.train);
   trainer.set_rank_group(run.ranks);
+  // train.tau is the temperature of --setting's horizon; a mixed-in horizon's samples get
+  // it scaled by their future steps (label_temperature).
+  if (!run.mix_settings.empty()) trainer.set_tau_reference_steps(primary_future_steps);
   json log = run_log(run, pass.roots, pass.seconds, {"model.", "train.", "predict."});
   log["samples_skipped_other_steps"] = other_grid;
   log["feature_cache"] = cache_log;
+  if (!run.mix_settings.empty()) log["mixed_settings"] = mixed;
   if (run.init_from)
     log["initialised_from"] = {{"model", *run.init_from}, {"setting", json::parse(init_setting.to_json())}};
   log["candidate_subsampling"] =
@@ -746,7 +803,7 @@ int train(const ParsedArgs& args) {
   start_torch_program(args);
   // --epochs is a train.epochs shortcut: params_from_args applies it.
   const DistributedConfig dist = distributed_config(args);
-  RunContext run{params_from_args(args), {}, {}, {}, {}, {}, {}, {}, false, false, 1, std::nullopt};
+  RunContext run(params_from_args(args));
   const std::string method = args.get("method").value_or("prime");
   if (method != "prime" && method != "regressor")
     throw UsageError("--method expects prime or regressor, got '" + method + "'");
@@ -768,6 +825,22 @@ int train(const ParsedArgs& args) {
   run.init_from = args.get("init-from");
   if (run.init_from && method != "prime")
     throw UsageError("--init-from is for --method prime (the regressor's output layer is sized by its horizon)");
+  if (const auto mix = args.get("mix-settings")) {
+    if (method != "prime")
+      throw UsageError("--mix-settings is for --method prime (the regressor's output layer is sized by one horizon)");
+    const std::string own = ModelSetting::requested(run.params).preset_name();
+    for (const auto& name : split_list(*mix)) {
+      const auto& known = pipeline::setting_names();
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        std::string list;
+        for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+        throw UsageError("--mix-settings: unknown setting '" + name + "' (known: " + list + ")");
+      }
+      if (name == own) throw UsageError("--mix-settings: '" + name + "' is the run's own setting (--setting)");
+      if (std::find(run.mix_settings.begin(), run.mix_settings.end(), name) == run.mix_settings.end())
+        run.mix_settings.push_back(name);
+    }
+  }
   if (const auto mb = args.get_number("cache-mb")) run.cache_mb = *mb;
   std::unique_ptr<RankGroup> ranks;
   if (dist.world_size > 1) {
@@ -831,6 +904,11 @@ std::vector<CommandSpec> train_commands() {
                              "model.* architecture, or one adding the zero-started model.candidate_summary; any setting: e.g. an av1 "
                              "model as the start of an av2 one); the log "
                              "records it; a --resume checkpoint takes precedence"),
+                        text("mix-settings", "NAME[,NAME]",
+                             "also train on the training scenes' samples at these settings (e.g. av1 beside --setting av2, "
+                             "where long windows are few; the network reads sequences of any length); validation, the "
+                             "chosen epoch and the setting the model records stay --setting's, and train.tau scales with "
+                             "each sample's future steps"),
                         flag("quiet", "no progress bar")}),
            train}};
 }

@@ -78,7 +78,11 @@ struct Trainer::Impl {
   TrainSettings settings;
   torch::optim::Adam optimizer;
   RankGroup* group = nullptr;
+  std::size_t tau_reference_steps = 0;  // set_tau_reference_steps
 
+  double tau_for(const SampleFeatures& f) const {
+    return label_temperature(settings.tau, f.future_steps, tau_reference_steps);
+  }
   int rank() const { return group ? group->rank() : 0; }
   int ranks() const { return group ? group->size() : 1; }
 
@@ -154,6 +158,25 @@ double process_cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// The time grid of a sample: one tensor holds one sequence length, so a micro-batch never
+// mixes two.
+std::pair<std::size_t, std::size_t> grid_of(const SampleFeatures& f) { return {f.history_steps, f.future_steps}; }
+
+// Consecutive runs of at most `micro` entries of `sorted` (sorted with the grid as its first
+// key), cut where the grid changes too: for one grid, every `micro` entries as before.
+template <class GridOf>
+std::vector<std::pair<std::size_t, std::size_t>> micro_batches(const std::vector<std::size_t>& sorted, std::size_t micro,
+                                                                const GridOf& grid) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t first = 0; first < sorted.size();) {
+    std::size_t last = first + 1;
+    while (last < sorted.size() && last - first < micro && grid(sorted[last]) == grid(sorted[first])) ++last;
+    out.emplace_back(first, last);
+    first = last;
+  }
+  return out;
+}
+
 // A training sample as the network sees it this epoch: its candidate draw, augmented.
 struct PreparedSample {
   SampleFeatures features;
@@ -162,12 +185,19 @@ struct PreparedSample {
 
 }  // namespace
 
+double label_temperature(double tau, std::size_t future_steps, std::size_t reference_steps) {
+  if (reference_steps == 0 || future_steps == 0) return tau;
+  return tau * static_cast<double>(future_steps) / static_cast<double>(reference_steps);
+}
+
 Trainer::Trainer(Evaluator& model, const TrainSettings& settings) : impl_(std::make_unique<Impl>(model, settings)) {}
 Trainer::~Trainer() = default;
 
 double Trainer::learning_rate(std::size_t epoch) const {
   return evaluator_detail::step_decay_learning_rate(impl_->settings, epoch);
 }
+
+void Trainer::set_tau_reference_steps(std::size_t future_steps) { impl_->tau_reference_steps = future_steps; }
 
 void Trainer::set_rank_group(RankGroup* group) {
   impl_->group = group && group->size() > 1 ? group : nullptr;
@@ -198,9 +228,9 @@ EpochStats Trainer::train_epoch(const std::vector<TrainingExample>& train, std::
   std::size_t local_samples = 0;
   for (std::size_t first = 0; first < order.size(); first += batch) {
     const std::size_t last = std::min(order.size(), first + batch);
-    // Micro-batches of samples of similar size: a micro-batch is padded to its largest
-    // paths, agents and candidates (after subsampling, known before it is drawn), so
-    // sorting the batch by them keeps the padding small. With several ranks the
+    // Micro-batches of samples of one time grid and similar size: a micro-batch is padded
+    // to its largest paths, agents and candidates (after subsampling, known before it is
+    // drawn), so sorting the batch by them keeps the padding small. With several ranks the
     // micro-batches are dealt out in turn: rank r runs the r-th, (r + R)-th, ... one, so a
     // rank computes exactly the micro-batches one rank would, and the summed gradient is
     // one rank's up to the order of the sum.
@@ -208,14 +238,15 @@ EpochStats Trainer::train_epoch(const std::vector<TrainingExample>& train, std::
     const auto size_key = [&](std::size_t i) {
       const SampleFeatures& f = train[i].features;
       const std::size_t n = s.max_candidates == 0 ? f.num_candidates : std::min(f.num_candidates, s.max_candidates);
-      return std::make_tuple(f.num_paths, f.num_agents, n);
+      return std::make_tuple(grid_of(f), f.num_paths, f.num_agents, n);
     };
     std::stable_sort(members.begin(), members.end(), [&](std::size_t a, std::size_t b) { return size_key(a) > size_key(b); });
+    const auto cuts = micro_batches(members, micro, [&](std::size_t i) { return grid_of(train[i].features); });
     std::vector<PreparedSample> prepared;
     std::vector<std::size_t> micro_ends;  // this rank's micro-batches: ends in prepared
-    for (std::size_t m0 = 0, k = 0; m0 < members.size(); m0 += micro, ++k) {
+    for (std::size_t k = 0; k < cuts.size(); ++k) {
       if (k % static_cast<std::size_t>(ranks) != static_cast<std::size_t>(rank)) continue;
-      for (std::size_t i = m0; i < std::min(members.size(), m0 + micro); ++i) {
+      for (std::size_t i = cuts[k].first; i < cuts[k].second; ++i) {
         const std::size_t index = members[i];
         const TrainingExample& ex = train[index];
         std::mt19937_64 rng(mix(epoch_seed ^ mix(index)));
@@ -226,7 +257,7 @@ EpochStats Trainer::train_epoch(const std::vector<TrainingExample>& train, std::
         for (std::size_t c = 0; c < keep.size(); ++c) dist[c] = ex.distance[keep[c]];
         if (s.drop_augmentation) drop_track_points(p.features, s.drop_rate_max * unit(rng), rng);
         scale_features(p.features, s.scale_min + (s.scale_max - s.scale_min) * unit(rng));
-        p.labels = soft_labels(dist, s.tau);
+        p.labels = soft_labels(dist, impl_->tau_for(ex.features));
         stats.candidates += keep.size();
         prepared.push_back(std::move(p));
       }
@@ -305,18 +336,19 @@ ValidationResult Trainer::validate(const std::vector<TrainingExample>& val, cons
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const SampleFeatures &fa = val[a].features, &fb = val[b].features;
-    return std::make_tuple(fa.num_candidates, fa.num_paths, fa.num_agents) <
-           std::make_tuple(fb.num_candidates, fb.num_paths, fb.num_agents);
+    return std::make_tuple(grid_of(fa), fa.num_candidates, fa.num_paths, fa.num_agents) <
+           std::make_tuple(grid_of(fb), fb.num_candidates, fb.num_paths, fb.num_agents);
   });
   // This rank's share: micro-batches of the sorted order dealt out in turn, as in
   // training, so every sample is scored in the micro-batch one rank would score it in.
   // Per sample: loss, ADE, FDE, miss, summed over the ranks at the end (zeros where
   // another rank scored it).
   std::vector<std::vector<std::size_t>> batches;
-  for (std::size_t first = 0, k = 0; first < order.size(); first += micro, ++k)
+  const auto cuts = micro_batches(order, micro, [&](std::size_t i) { return grid_of(val[i].features); });
+  for (std::size_t k = 0; k < cuts.size(); ++k)
     if (k % static_cast<std::size_t>(ranks) == static_cast<std::size_t>(rank))
-      batches.emplace_back(order.begin() + static_cast<long>(first),
-                           order.begin() + static_cast<long>(std::min(order.size(), first + micro)));
+      batches.emplace_back(order.begin() + static_cast<long>(cuts[k].first),
+                           order.begin() + static_cast<long>(cuts[k].second));
   std::vector<double> results(val.size() * 4, 0.0);
   for (const auto& members : batches) {
     std::vector<const SampleFeatures*> ptrs;
@@ -326,7 +358,7 @@ ValidationResult Trainer::validate(const std::vector<TrainingExample>& val, cons
       const std::size_t i = members[m];
       const TrainingExample& ex = val[i];
       const std::vector<float>& gamma = scores[m];
-      const std::vector<float> psi = soft_labels(ex.distance, impl_->settings.tau);
+      const std::vector<float> psi = soft_labels(ex.distance, impl_->tau_for(ex.features));
       double ce = 0.0;
       for (std::size_t c = 0; c < psi.size(); ++c)
         if (psi[c] > 0.0f) ce -= psi[c] * std::log(std::max(gamma[c], 1e-30f));

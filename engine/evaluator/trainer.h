@@ -53,6 +53,12 @@ struct ValidationResult {
   std::vector<ForecastErrors> errors;  // per example, after NMS to predict.k
 };
 
+// train.tau for a sample of future_steps future steps when tau was chosen for samples of
+// reference_steps (0: tau as it is). Dist sums the sample's steps, so a horizon twice as
+// long needs a temperature twice as high for the same label sharpness per step: a run
+// that mixes horizons (an av2 model trained beside av1 windows) gives each sample its own.
+double label_temperature(double tau, std::size_t future_steps, std::size_t reference_steps);
+
 class Trainer {
  public:
   Trainer(Evaluator& model, const TrainSettings& settings);
@@ -63,12 +69,16 @@ class Trainer {
   // trains on its share of every batch and validates its share of the samples, and the
   // weights start from rank 0's. group must outlive the trainer (nullptr: one rank).
   void set_rank_group(RankGroup* group);
+  // train.tau is meant for samples of this many future steps (label_temperature); 0, the
+  // default, gives every sample tau as it is.
+  void set_tau_reference_steps(std::size_t future_steps);
   // One pass over train in a seeded random order (seed, epoch): the same seed and epoch
   // give the same batches, and each sample's candidate draw and augmentation are seeded by
   // (seed, epoch, its position in train), so a resumed run repeats an uninterrupted one and
   // R ranks repeat one rank's run with the same global batch (up to float summation order).
-  // Each batch is cut into micro-batches of samples of similar size (paths x agents, then
-  // candidates), so little padding is encoded; the gradient is the batch's mean either way.
+  // Each batch is cut into micro-batches of samples of one time grid (history and future
+  // steps: one tensor holds one length) and similar size (paths x agents, then candidates),
+  // so little padding is encoded; the gradient is the batch's mean either way.
   EpochStats train_epoch(const std::vector<TrainingExample>& train, std::size_t epoch,
                          const std::function<void(const TrainProgress&)>& progress = {});
   // miss_threshold_m: metrics.miss_threshold_m, the one MR threshold of every report. With

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -88,6 +90,46 @@ TEST(PrimeTrainInit, AnotherSettingIsAStartButAnotherArchitectureIsRefused) {
   const auto regressor = run_prime(train(dir / "r.pt", "--method regressor --init-from " + av1.string()));
   EXPECT_NE(regressor.status, 0);
   EXPECT_NE(regressor.err.find("--init-from"), std::string::npos) << regressor.err;
+}
+
+// --mix-settings: another setting's training samples join the run, but the model is
+// validated on, chosen for and recorded as --setting's, and refuses the mixed-in one.
+TEST(PrimeTrainMixSettings, OtherHorizonsJoinTrainingButTheModelKeepsItsOwnSetting) {
+  const fs::path dir = scratch_dir("train_mix");
+  const fs::path alone = dir / "alone.pt", mixed = dir / "mixed.pt";
+  ASSERT_EQ(run_prime(train(alone, "--setting interaction")).status, 0);
+  const auto run = run_prime(train(mixed, "--setting interaction --mix-settings av1"));
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto log_alone = nlohmann::json::parse(prime::testing::read_file(fs::path(alone.string() + ".log.json")));
+  const auto log = nlohmann::json::parse(prime::testing::read_file(fs::path(mixed.string() + ".log.json")));
+  EXPECT_FALSE(log_alone.contains("mixed_settings"));
+  ASSERT_EQ(log.at("mixed_settings").size(), 1u);
+  const auto& extra = log["mixed_settings"][0];
+  EXPECT_EQ(extra.at("setting").at("name").get<std::string>(), "av1");
+  EXPECT_GT(extra.at("train_samples").get<int>(), 0);
+  EXPECT_GT(extra.at("val_samples_left_out").get<int>(), 0);  // the validation scenes stay unseen
+  EXPECT_EQ(log.at("setting").at("name").get<std::string>(), "interaction");
+  // Validation is --setting's alone: the same samples as the run without the mix.
+  EXPECT_EQ(log.at("split").dump(), log_alone.at("split").dump());
+  const std::string tail = " --param model.hidden=16 --param model.conv_channels=8 --param model.mlp_hidden=32";
+  EXPECT_EQ(run_prime("predict --data " + kSamples + " --scene " + kScene + " --setting interaction --model " +
+                      mixed.string() + tail)
+                .status,
+            0);
+  const auto refused =
+      run_prime("predict --data " + kSamples + " --scene " + kScene + " --setting av1 --model " + mixed.string() + tail);
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.err.find("interaction"), std::string::npos) << refused.err;
+
+  for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--setting interaction --mix-settings av7", "unknown setting 'av7'"},
+           {"--setting interaction --mix-settings interaction", "the run's own setting"},
+           {"--method regressor --mix-settings av2", "--method prime"}}) {
+    const auto bad = run_prime(train(dir / "bad.pt", flags));
+    EXPECT_NE(bad.status, 0) << flags;
+    EXPECT_NE(bad.err.find(expected), std::string::npos) << flags << ": " << bad.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "bad.pt"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include "evaluator_fixture.h"
 #include "support/test_support.h"
 
+#include <cmath>
 #include <set>
 
 namespace prime {
@@ -63,6 +64,63 @@ TEST(EvaluatorTraining, SameSeedSameWeights) {
   tb.train_epoch(examples, 0);
   const SampleFeatures& f = examples.front().features;
   EXPECT_EQ(a.score(f), b.score(f));
+}
+
+// Dist sums a sample's future steps, so the label temperature of a 3 s sample in a run whose
+// train.tau was chosen for 6 s is half of it: av2's tau 20 is av1's default 10.
+TEST(EvaluatorTraining, TheLabelTemperatureScalesWithTheSamplesFutureSteps) {
+  EXPECT_DOUBLE_EQ(label_temperature(20.0, 30, 60), 10.0);
+  EXPECT_DOUBLE_EQ(label_temperature(20.0, 60, 60), 20.0);
+  EXPECT_DOUBLE_EQ(label_temperature(10.0, 60, 30), 20.0);
+  EXPECT_DOUBLE_EQ(label_temperature(10.0, 30, 0), 10.0);  // no reference: tau as it is
+
+  // And the trainer uses it: a 3 s sample validated with tau 20 meant for 60 steps has
+  // exactly the loss it has with tau 10 and no reference, and another one with tau 20 alone.
+  const ModelSettings model_settings = testing::tiny_model();
+  auto examples = testing::examples_for(model_settings);
+  examples.resize(std::min<std::size_t>(examples.size(), 4));
+  ASSERT_FALSE(examples.empty());
+  ASSERT_EQ(examples.front().features.future_steps, 30u);
+  Evaluator model(model_settings, 4);
+  TrainSettings scaled, plain, unscaled;
+  scaled.tau = 20.0;
+  plain.tau = 10.0;
+  unscaled.tau = 20.0;
+  Trainer t_scaled(model, scaled), t_plain(model, plain), t_unscaled(model, unscaled);
+  t_scaled.set_tau_reference_steps(60);
+  const PredictSettings ps;
+  const double loss_scaled = t_scaled.validate(examples, ps, 2.0).loss;
+  EXPECT_DOUBLE_EQ(loss_scaled, t_plain.validate(examples, ps, 2.0).loss);
+  EXPECT_NE(loss_scaled, t_unscaled.validate(examples, ps, 2.0).loss);
+}
+
+// A run mixing horizons (`prime train --setting av2 --mix-settings av1`): one tensor holds
+// one sequence length, so every micro-batch must hold samples of one time grid even when a
+// shuffled batch holds both. Here 1 s + 3 s beside 2 s + 3 s samples of the same scenes.
+TEST(EvaluatorTraining, AnEpochOverTwoTimeGridsTrainsAndValidatesEverySample) {
+  const ModelSettings model_settings = testing::tiny_model();
+  ParamSet params = default_params();
+  params.set("sample.history_s", 1.0);
+  std::vector<TrainingExample> mixed = testing::examples_for(model_settings);
+  const std::size_t first_grid = mixed.size();
+  for (const auto& s : testing::load_sample_scenes(params))
+    if (auto ex = make_training_example(s.scene, s.sample, s.set, model_settings)) mixed.push_back(std::move(*ex));
+  ASSERT_GT(first_grid, 4u);
+  ASSERT_GT(mixed.size(), first_grid + 4);
+  ASSERT_NE(mixed.front().features.history_steps, mixed.back().features.history_steps);
+
+  Evaluator model(model_settings, 6);
+  TrainSettings ts;
+  ts.batch = 8;
+  ts.micro_batch = 8;  // a shuffled batch of 8 holds both grids
+  ts.max_candidates = 16;
+  Trainer trainer(model, ts);
+  const EpochStats stats = trainer.train_epoch(mixed, 0);
+  EXPECT_EQ(stats.samples, mixed.size());
+  EXPECT_TRUE(std::isfinite(stats.loss));
+  const ValidationResult v = trainer.validate(mixed, PredictSettings{}, 2.0);
+  EXPECT_EQ(v.errors.size(), mixed.size());
+  EXPECT_TRUE(std::isfinite(v.loss));
 }
 
 }  // namespace
