@@ -1,5 +1,5 @@
-// prime experiment tracking | ablation: the paper's robustness and ablation experiments
-// as commands. Each prints a table, writes DIR/<name>.json and an SVG plot DIR/<name>.svg,
+// prime experiment tracking | ablation | curves | calibrate: the paper's robustness and
+// ablation experiments, training curves and the mode probabilities' fit as commands. Each prints a table, writes DIR/<name>.json and an SVG plot DIR/<name>.svg,
 // and with --json prints the JSON document instead of the table.
 #include "commands.h"
 #include "evaluation.h"
@@ -8,7 +8,10 @@
 #include "pipeline/scoring.h"
 #include "scene_args.h"
 #include "training_curves.h"
+#include "evaluator/mode_calibration.h"
+#include "generator/candidates.h"
 #include "metrics/paired_bootstrap.h"
+#include "pipeline/dataset_source.h"
 #include "renderer/chart.h"
 #include "renderer/svg.h"
 #include "scene/imperfect_tracking.h"
@@ -346,6 +349,129 @@ int curves(const ParsedArgs& args) {
   return 0;
 }
 
+// One sample's six picks as the fit sees them, and where it came from.
+struct CalibrationSample {
+  std::string source;
+  ModeCase modes;
+  std::vector<double> end_error;  // per pick, metres from the truth's end point
+};
+
+// MR1 and minFDE1 (the most probable pick, the first on ties) of the samples under (a, b).
+json top_pick_metrics(const std::vector<const CalibrationSample*>& samples, double a, double b, double miss_m) {
+  double misses = 0.0, fde = 0.0;
+  for (const auto* s : samples) {
+    const std::vector<double> p = mode_probabilities(s->modes.mass, s->modes.spread, a, b);
+    const std::size_t top = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
+    fde += s->end_error[top];
+    misses += s->end_error[top] > miss_m ? 1.0 : 0.0;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(samples.size()));
+  return {{"MR1", misses / n}, {"minFDE1", fde / n}};
+}
+
+// Fits predict.mass_power and predict.spread_power (mode_calibration.h) by maximum
+// likelihood of "this pick ends nearest the truth" over the samples of --data (meant for
+// the training split: the fitted powers are then judged on validation by `prime eval`).
+int calibrate(const ParsedArgs& args) {
+  start_torch_program(args);
+  const ParamSet params = params_from_args(args);
+  const std::string root = args.require("data");
+  const std::string model_path = resolve_model_path(args.get("model"), params);
+  const Evaluator model = load_model_for(model_path, params);
+  const io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  apply_held_out(args, filter, model.notes_json(), model_path);
+  const fs::path dir = output_dir(args);
+  const RunSettings settings = RunSettings::from(params);
+  const double miss_m = settings.metrics.miss_threshold_m;
+  std::vector<CalibrationSample> samples;
+  std::size_t without_truth = 0, without_candidates = 0;
+  for_each_sample(
+      index, filter, settings.samples,
+      [&](const Scene& scene, const PredictionSample& sample, std::size_t) {
+        const auto truth = ground_truth(scene, sample);
+        if (!truth || truth->empty()) {
+          ++without_truth;
+          return;
+        }
+        const CandidateSet set = generate_candidates(scene, sample, settings.generator);
+        if (set.feasible.empty()) {
+          ++without_candidates;
+          return;
+        }
+        const Prediction p = model.predict(scene, sample, set, settings.predict);
+        const Forecast f = to_benchmark_grid(p, sample.future_steps, scene.dt);
+        CalibrationSample c;
+        c.source = dataset_source(scene);
+        for (std::size_t k = 0; k < p.trajectories.size(); ++k) {
+          c.modes.mass.push_back(p.trajectories[k].mass);
+          c.modes.spread.push_back(p.trajectories[k].spread_m);
+          c.end_error.push_back((f.trajectories.at(k).back() - truth->back()).norm());
+        }
+        c.modes.nearest = static_cast<std::size_t>(std::min_element(c.end_error.begin(), c.end_error.end()) -
+                                                   c.end_error.begin());
+        samples.push_back(std::move(c));
+      },
+      "experiment calibrate");
+  std::vector<ModeCase> cases;
+  for (const auto& s : samples) cases.push_back(s.modes);
+  const double a0 = settings.predict.mass_power, b0 = settings.predict.spread_power;
+  ModeCalibration fit;
+  try {
+    fit = fit_mode_calibration(cases, a0, b0);
+  } catch (const std::invalid_argument&) {
+    throw std::runtime_error("experiment calibrate: no sample of " + root +
+                             " with a ground truth and two or more predicted modes to fit on");
+  }
+  std::map<std::string, std::vector<const CalibrationSample*>> by_source;
+  for (const auto& s : samples) {
+    by_source[s.source].push_back(&s);
+    by_source["all"].push_back(&s);
+  }
+  char flags[160];
+  std::snprintf(flags, sizeof flags, "--param predict.mass_power=%.2f --param predict.spread_power=%.2f", fit.mass_power,
+                fit.spread_power);
+  json out{{"data", root},
+           {"model", model_path},
+           {"scenes", filter.scenes},
+           {"samples", samples.size()},
+           {"samples_without_truth", without_truth},
+           {"samples_without_feasible_candidates", without_candidates},
+           {"objective", "mean -log p(the pick whose end point is nearest the truth), p_k ~ mass^a spread^-b"},
+           {"start", {{"mass_power", a0}, {"spread_power", b0}, {"log_loss", fit.loss_before}}},
+           {"fit",
+            {{"mass_power", fit.mass_power},
+             {"spread_power", fit.spread_power},
+             {"log_loss", fit.loss_after},
+             {"cases", fit.cases},
+             {"iterations", fit.iterations},
+             {"converged", fit.converged}}},
+           {"flags", flags},
+           {"by_source", json::object()}};
+  for (const auto& [source, list] : by_source)
+    out["by_source"][source] = {{"samples", list.size()},
+                                {"start", top_pick_metrics(list, a0, b0, miss_m)},
+                                {"fit", top_pick_metrics(list, fit.mass_power, fit.spread_power, miss_m)}};
+  write_text(dir / "calibration.json", out.dump(2) + "\n");
+  std::cerr << "experiment calibrate: wrote " << (dir / "calibration.json").string() << "\n";
+  if (args.has("json")) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("mode probabilities p ~ mass^a spread^-b, fitted on %zu samples of %s (model %s)\n", samples.size(),
+              root.c_str(), model_path.c_str());
+  std::printf("  start a %.3f b %.3f: log loss %.4f\n  fit   a %.3f b %.3f: log loss %.4f (%zu iterations%s)\n", a0, b0,
+              fit.loss_before, fit.mass_power, fit.spread_power, fit.loss_after, fit.iterations,
+              fit.converged ? "" : ", not converged");
+  std::printf("%-22s %7s %18s %18s\n", "source", "samples", "MR1 start -> fit", "minFDE1 start -> fit");
+  for (const auto& [source, r] : out["by_source"].items())
+    std::printf("%-22s %7zu %8.3f -> %.3f %8.2f -> %.2f\n", source.c_str(), r["samples"].get<std::size_t>(),
+                r["start"]["MR1"].get<double>(), r["fit"]["MR1"].get<double>(), r["start"]["minFDE1"].get<double>(),
+                r["fit"]["minFDE1"].get<double>());
+  std::printf("use: %s\n", flags);
+  return 0;
+}
+
 std::vector<OptionSpec> common_options(std::vector<OptionSpec> own) {
   for (OptionSpec o : std::vector<OptionSpec>{
            text("data", "DIR", "dataset folder").needed(),
@@ -378,7 +504,13 @@ std::vector<CommandSpec> experiment_commands() {
             text("names", "A[,B...]", "one name per log (default: each log's file name)"),
             text("out", "DIR", "folder for curves.json and curves.svg").needed(),
             flag("json", "print the JSON instead of the table")},
-           curves}};
+           curves},
+          {"experiment calibrate",
+           "fit the mode probabilities (predict.mass_power, predict.spread_power: p ~ mass^a spread^-b) by maximum "
+           "likelihood of the pick nearest the truth, on e.g. --split train; prints the fit, MR1 and minFDE1 per source "
+           "before and after, and the --param flags",
+           common_options({text("model", "PATH", "PRIME model file (default samples/model/prime.pt, or the setting's)")}),
+           calibrate}};
 }
 
 }  // namespace prime::cli

@@ -1,5 +1,7 @@
 #include "evaluator/prediction.h"
 
+#include "evaluator/mode_calibration.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -138,15 +140,22 @@ Prediction make_prediction(const CandidateSet& set, const SampleFeatures& featur
   }
   // NMS distances in the features' frame are metres: the frame is a rigid motion.
   const ModeChoice choice = select_modes(endpoints, score, settings);
-  double total = 0.0;
-  for (double m : choice.mass) total += m;
-  for (std::size_t i = 0; i < choice.picked.size(); ++i) {
+  std::vector<double> spread(choice.picked.size());
+  for (std::size_t i = 0; i < choice.picked.size(); ++i) spread[i] = mode_spread(endpoints, score, endpoints[choice.picked[i]]);
+  const std::vector<double> probability =
+      mode_probabilities(choice.mass, spread, settings.mass_power, settings.spread_power);
+  std::vector<std::size_t> order(choice.picked.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return probability[a] > probability[b]; });
+  for (std::size_t i : order) {
     const std::size_t n = choice.picked[i];
     PredictedTrajectory p;
     p.candidate_index = features.candidate_index[n];
     p.candidate = set.feasible[p.candidate_index];
     p.score = score[n];
-    p.probability = total > 0.0 ? choice.mass[i] / total : 1.0 / static_cast<double>(choice.picked.size());
+    p.probability = probability[i];
+    p.mass = choice.mass[i];
+    p.spread_m = spread[i];
     out.trajectories.push_back(std::move(p));
   }
   return out;

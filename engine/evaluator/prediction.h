@@ -15,14 +15,16 @@ struct PredictedTrajectory {
   Candidate candidate;              // full state, copied from the candidate set
   std::size_t candidate_index = 0;  // into CandidateSet::feasible
   double score = 0.0;               // the network's probability over all candidates
-  double probability = 0.0;         // this mode's share of the K (see select_modes)
+  double probability = 0.0;         // this mode's share of the K (mode_probabilities)
+  double mass = 0.0;                // the model's probability it covers (select_modes)
+  double spread_m = 0.0;            // its expected endpoint distance to the scored candidates
 };
 
 struct Prediction {
   std::string scene_id;
   std::string target_id;
   std::size_t t0 = 0;
-  std::vector<PredictedTrajectory> trajectories;  // best first
+  std::vector<PredictedTrajectory> trajectories;  // most probable first
   // Per CandidateSet::feasible: the network's probability (softmax over every scored
   // candidate of the sample). Candidates of paths beyond model.max_paths score 0.
   std::vector<double> scores;
@@ -71,7 +73,10 @@ std::vector<Vec2> blur_ring(double blur_m);
 ModeChoice select_modes(const std::vector<Vec2>& endpoints, const std::vector<double>& scores,
                         const PredictSettings& settings);
 
-// scores: one per feature candidate (SampleFeatures order), summing to 1.
+// scores: one per feature candidate (SampleFeatures order), summing to 1. The K of
+// select_modes with their mass and spread, probabilities by mode_probabilities under
+// predict.mass_power and predict.spread_power, most probable first (stable: the cover's
+// order on ties).
 Prediction make_prediction(const CandidateSet& set, const SampleFeatures& features, const std::vector<float>& scores,
                            const PredictSettings& settings);
 

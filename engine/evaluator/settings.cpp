@@ -56,6 +56,8 @@ std::vector<ParamBinding<PredictSettings>> predict_bindings() {
       {"predict.nms_threshold_m", &S::nms_threshold_m, 0.0, 20.0, 0.1, "m", "Endpoints this close count as one mode: a kept one suppresses (NMS) or covers (cover_mass) the others"},
       {"predict.cover_mass", &S::cover_mass, 0, 1, 1, "bool", "Pick the K modes whose endpoint neighbourhoods cover the most probability mass, each with its covered share (0: greedy NMS by peak score)"},
       {"predict.cover_blur_m", &S::cover_blur_m, 0.0, 5.0, 0.05, "m", "With cover_mass: each candidate's probability counts as spread this far around its endpoint (itself and 6 points on this circle), so mass just beyond a pick's radius is partly covered (0: at the endpoint only)"},
+      {"predict.mass_power", &S::mass_power, 0.0, 4.0, 0.01, "1", "Mode probabilities: the exponent of each pick's covered mass (p_k ~ mass^a * spread^-b; fitted by `prime experiment calibrate`)"},
+      {"predict.spread_power", &S::spread_power, 0.0, 4.0, 0.01, "1", "Mode probabilities: the exponent of each pick's spread, its expected endpoint distance to the scored candidates (0: mass alone; larger: the most probable mode leans to the central pick)"},
   };
 }
 }  // namespace

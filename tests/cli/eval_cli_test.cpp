@@ -165,6 +165,28 @@ TEST(PrimeCliExperiment, AblationNamesVariantsFromTheirArchitectureAndCountsPara
   EXPECT_NE(bad.err.find("/nonexistent.pt"), std::string::npos) << bad.err;
 }
 
+// experiment calibrate: a fit that lowers its own objective from where it starts, and
+// top-pick metrics that are exactly what `prime eval` reports with the same powers.
+TEST(PrimeCliExperiment, CalibrateFitsTheModeProbabilitiesAndAgreesWithEval) {
+  const fs::path dir = scratch_dir("experiment_calibrate");
+  const std::string powers = " --param predict.mass_power=0.9 --param predict.spread_power=0.7";
+  const json r = run_json("experiment calibrate --data " + kSamples + " --model " + kModel + " --limit 24 --json --out " +
+                          dir.string() + powers);
+  ASSERT_TRUE(r.contains("fit")) << r.dump();
+  EXPECT_EQ(r["start"]["mass_power"].get<double>(), 0.9);
+  EXPECT_EQ(r["start"]["spread_power"].get<double>(), 0.7);
+  EXPECT_LE(r["fit"]["log_loss"].get<double>(), r["start"]["log_loss"].get<double>());
+  EXPECT_TRUE(r["fit"]["converged"].get<bool>());
+  EXPECT_EQ(r["samples"], 24);
+  EXPECT_EQ(r["by_source"]["all"]["samples"], 24);
+  EXPECT_NE(r["flags"].get<std::string>().find("--param predict.spread_power="), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "calibration.json"));
+  const json e = run_json("eval --data " + kSamples + " --model " + kModel + " --limit 24 --json" + powers);
+  EXPECT_NEAR(r["by_source"]["all"]["start"]["MR1"].get<double>(), e["methods"]["prime"]["MR1"].get<double>(), 1e-9);
+  EXPECT_NEAR(r["by_source"]["all"]["start"]["minFDE1"].get<double>(), e["methods"]["prime"]["minFDE1"].get<double>(),
+              1e-6);
+}
+
 }  // namespace
 
 namespace {
