@@ -30,6 +30,8 @@ json prediction_json(const Prediction& p, const Evaluator& model, const std::str
     j["candidate_index"] = t.candidate_index;
     j["score"] = t.score;
     j["probability"] = t.probability;
+    j["mass"] = t.mass;          // the model's probability the pick covers (select_modes)
+    j["spread_m"] = t.spread_m;  // its expected endpoint distance to the scored candidates
     trajectories.push_back(std::move(j));
   }
   json scores = json::array();

@@ -489,7 +489,7 @@ std::shared_ptr<const std::string> Workbench::predict(const PredictRequest& requ
         y.push_back(r3(st.position.y()));
       }
       trajectories.push_back({{"rank", rank + 1}, {"candidate_index", t.candidate_index}, {"score", t.score},
-                              {"probability", t.probability}, {"x", x}, {"y", y}});
+                              {"probability", t.probability}, {"mass", t.mass}, {"spread_m", t.spread_m}, {"x", x}, {"y", y}});
     }
     json scores = json::array();
     for (double s : prediction->scores) scores.push_back(std::round(s * 1e7) / 1e7);

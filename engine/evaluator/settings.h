@@ -80,10 +80,11 @@ struct PredictSettings {
   // is covered (greedy_mass_cover's blur_m). Chosen on the training split, see README.
   double cover_blur_m = 0.75;
   // The K's probabilities: p_k proportional to mass_k^mass_power * spread_k^-spread_power
-  // (mode_calibration.h); (1, 0) is the covered mass renormalised. Fitted on the training
-  // split by `prime experiment calibrate`, see README.
-  double mass_power = 1.0;
-  double spread_power = 0.0;
+  // (mode_calibration.h); (1, 0) is the covered mass renormalised. These are the fit of
+  // `prime experiment calibrate --data ../shared/data --split train` with the shipped av1
+  // model (4,728 training samples), see README.
+  double mass_power = 0.89;
+  double spread_power = 0.85;
 
   static std::vector<ParamSpec> param_specs();
   static PredictSettings from(const ParamSet& params);

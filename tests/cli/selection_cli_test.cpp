@@ -80,6 +80,14 @@ TEST(PrimeCliPredict, AcceptsJsonLikeEveryReportCommandAndSaysSoInItsHelp) {
   const json a = json::parse(plain.out), b = json::parse(with_json.out);
   a.at("trajectories");
   EXPECT_EQ(a["trajectories"], b["trajectories"]);
+  // Each mode carries what its probability was made of (mode_calibration.h), most probable first.
+  double previous = 1.0;
+  for (const auto& t : a["trajectories"]) {
+    EXPECT_GE(t.at("mass").get<double>(), 0.0);
+    EXPECT_GT(t.at("spread_m").get<double>(), 0.0);
+    EXPECT_LE(t.at("probability").get<double>(), previous);
+    previous = t["probability"].get<double>();
+  }
   EXPECT_NE(run_prime("predict --help").out.find("--json"), std::string::npos);
 }
 

@@ -98,11 +98,14 @@ TEST(EvaluatorNms, PredictionProbabilitiesSumToOne) {
   }
   EXPECT_NEAR(sum, 1.0, 1e-9);
   EXPECT_EQ(p.scores.size(), s.set.feasible.size());
-  // Best first: by covered mass (the default), by peak score under NMS.
+  // Most probable first; with the probabilities the picks' own masses (mass_power 1,
+  // spread_power 0), by peak score under NMS.
   for (std::size_t i = 1; i < p.trajectories.size(); ++i)
     EXPECT_GE(p.trajectories[i - 1].probability, p.trajectories[i].probability);
   PredictSettings nms;
   nms.cover_mass = false;
+  nms.mass_power = 1.0;
+  nms.spread_power = 0.0;
   const Prediction q = make_prediction(s.set, f, scores, nms);
   for (std::size_t i = 1; i < q.trajectories.size(); ++i)
     EXPECT_GE(q.trajectories[i - 1].score, q.trajectories[i].score);
