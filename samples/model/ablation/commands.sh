@@ -7,7 +7,10 @@
 # 2026-12-16 19:50-21:32 UTC (+SD, +F2F, Base) and 23:25-23:53 UTC (Base, seed 2), all from
 # one build and one feature cache, i.e. on the candidate sets of the generator before the
 # Hermite reference positions and the chord-length audit (as the shipped model was); scored
-# below on the `val` split with this commit's generator and selection. Made samples/model/ablation/
+# below on the `val` split with this commit's generator and selection. ablation.json,
+# ablation.svg and table.txt were scored again 2026-12-17 02:00 UTC with the mode
+# probabilities' fitted powers, the defaults since dd1607b (predict.mass_power 0.89,
+# predict.spread_power 0.85; the scoring at 1, 0 is in git at 3443142). Made samples/model/ablation/
 # (ablation.json, ablation.svg, curves.json, curves.svg). The models stay outside the
 # repository, in ablation/ at its root. Run from the repository root after building.
 set -e
