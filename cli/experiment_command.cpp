@@ -59,6 +59,23 @@ std::string percent(double v) {
   return buf;
 }
 
+// One PRIME model and the samples an experiment runs it on: --model (or the setting's
+// default model), the data's index, the selection with --held-out applied.
+struct ModelAndSamples {
+  std::string model_path;
+  Evaluator model;
+  io::DatasetIndex index;
+  SampleFilter filter;
+};
+ModelAndSamples model_and_samples(const ParsedArgs& args, const ParamSet& params, const std::string& root) {
+  std::string path = resolve_model_path(args.get("model"), params);
+  Evaluator model = load_model_for(path, params);
+  io::DatasetIndex index = index_or_fail(root);
+  SampleFilter filter = filter_from_args(args);
+  apply_held_out(args, filter, model.notes_json(), path);
+  return {std::move(path), std::move(model), std::move(index), std::move(filter)};
+}
+
 int tracking(const ParsedArgs& args) {
   start_torch_program(args);
   const ParamSet params = params_from_args(args);
@@ -67,11 +84,7 @@ int tracking(const ParsedArgs& args) {
   const std::vector<double> rates =
       args.get_numbers("drop-rates").value_or(std::vector<double>{0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6});
   const std::uint64_t seed = args.get_count("seed", 1);
-  const std::string model_path = resolve_model_path(args.get("model"), params);
-  const Evaluator model = load_model_for(model_path, params);
-  const io::DatasetIndex index = index_or_fail(root);
-  SampleFilter filter = filter_from_args(args);
-  apply_held_out(args, filter, model.notes_json(), model_path);
+  const auto [model_path, model, index, filter] = model_and_samples(args, params, root);
   const fs::path dir = output_dir(args);
   const RunSettings settings = RunSettings::from(params);
   const BaselineModels baselines = load_baselines(args, methods, index, filter, params, settings);
@@ -376,11 +389,7 @@ int calibrate(const ParsedArgs& args) {
   start_torch_program(args);
   const ParamSet params = params_from_args(args);
   const std::string root = args.require("data");
-  const std::string model_path = resolve_model_path(args.get("model"), params);
-  const Evaluator model = load_model_for(model_path, params);
-  const io::DatasetIndex index = index_or_fail(root);
-  SampleFilter filter = filter_from_args(args);
-  apply_held_out(args, filter, model.notes_json(), model_path);
+  const auto [model_path, model, index, filter] = model_and_samples(args, params, root);
   const fs::path dir = output_dir(args);
   const RunSettings settings = RunSettings::from(params);
   const double miss_m = settings.metrics.miss_threshold_m;
