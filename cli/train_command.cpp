@@ -18,6 +18,7 @@
 #include "metrics/forecast_metrics.h"
 #include "io/dataset.h"
 #include "model_args.h"
+#include "pipeline/input_error.h"
 #include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
 #include "param_args.h"
@@ -830,11 +831,11 @@ int train(const ParsedArgs& args) {
       throw UsageError("--mix-settings is for --method prime (the regressor's output layer is sized by one horizon)");
     const std::string own = ModelSetting::requested(run.params).preset_name();
     for (const auto& name : split_list(*mix)) {
-      const auto& known = pipeline::setting_names();
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        std::string list;
-        for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-        throw UsageError("--mix-settings: unknown setting '" + name + "' (known: " + list + ")");
+      try {
+        ParamSet probe = run.params;
+        pipeline::apply_setting(probe, name);  // the one place that knows the settings' names
+      } catch (const pipeline::InputError& e) {
+        throw UsageError(std::string("--mix-settings: ") + e.what());
       }
       if (name == own) throw UsageError("--mix-settings: '" + name + "' is the run's own setting (--setting)");
       if (std::find(run.mix_settings.begin(), run.mix_settings.end(), name) == run.mix_settings.end())
