@@ -9,11 +9,14 @@
 #include "param_args.h"
 #include "pipeline/scoring.h"
 #include "pipeline/shard_files.h"
+#include "pipeline/training_domain.h"
 #include "scene_args.h"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -38,11 +41,64 @@ std::ofstream open_output(const std::optional<std::string>& path) {
   return out;
 }
 
-// The report: what ran (data, model, setting) and the tables computed from the records.
+// The model's training samples in initial-speed bands (pipeline/training_domain.h): as its
+// notes record them (split.training_domain, written by `prime train` since it does), else
+// counted here on the training side of the fixed split its notes name, where --data holds
+// those scenes; else {"unknown": why}.
+json training_speed_bands(const std::string& notes_json, const std::string& model_path, const io::DatasetIndex& index,
+                          const RunSettings& settings) {
+  json notes;
+  try {
+    notes = json::parse(notes_json);
+  } catch (const json::exception&) {
+    return {{"unknown", "the notes of " + model_path + " are not readable"}};
+  }
+  const json split = notes.value("split", json::object());
+  if (split.contains("training_domain") && split["training_domain"].contains("speed_bands")) {
+    try {
+      const SpeedBandCounts counts = speed_band_counts_from_json(split["training_domain"]["speed_bands"], model_path);
+      return {{"speed_bands", speed_band_counts_json(counts)}, {"from", "recorded in " + model_path}};
+    } catch (const std::invalid_argument& e) {
+      return {{"unknown", std::string("a damaged training-domain record: ") + e.what()}};
+    }
+  }
+  if (!split.contains("fixed_split") || !split["fixed_split"].contains("file") || !split["fixed_split"].contains("trained_on"))
+    return {{"unknown", model_path + " records neither its training samples' speeds nor a fixed split to count them on"}};
+  std::string file = split["fixed_split"]["file"].get<std::string>();
+  if (!std::filesystem::exists(file)) file = repository_file(file);
+  SampleFilter training;
+  try {
+    training.scenes = read_split(file, split["fixed_split"]["trained_on"].get<std::string>());
+  } catch (const std::exception& e) {
+    return {{"unknown", std::string("the split its notes name cannot be read: ") + e.what()}};
+  }
+  const bool any = std::any_of(index.scenes.begin(), index.scenes.end(),
+                               [&](const io::SceneEntry& e) { return training.selects(e.id); });
+  if (!any) return {{"unknown", "none of its training scenes (" + file + ", list \"" +
+                                    split["fixed_split"]["trained_on"].get<std::string>() + "\") is in --data"}};
+  const SpeedBandCounts counts = count_speed_bands(index, training, settings.samples, settings.generator.kalman);
+  return {{"speed_bands", speed_band_counts_json(counts)},
+          {"from", "counted on the training side of " + file + " in --data, at this run's sample settings (" + model_path +
+                       " records none)"}};
+}
+
+// The report: what ran (data, model, setting) and the tables computed from the records;
+// beside the scored samples' speed bands, the model's training samples' (where known).
 json report_json(const json& run, const json& summary, const std::string& shard) {
   json out{{"data", run["data"]}, {"model", run["model"]}, {"shard", shard}, {"setting", run["setting"]}};
   if (!run["regressor"].is_null()) out["regressor_model"] = run["regressor"];
   out.update(summary);
+  const json training = run.value("training_speed_bands", json{{"unknown", "not recorded in this run"}});
+  if (training.contains("speed_bands")) {
+    SpeedBandCounts scored{};
+    for (std::size_t b = 0; b < kSpeedBands; ++b)
+      if (summary["by_speed"].contains(speed_band_label(b)))
+        scored[b] = summary["by_speed"][speed_band_label(b)]["samples"].get<std::size_t>();
+    out["training_domain"] = compare_speed_bands(speed_band_counts_from_json(training["speed_bands"], "run"), scored);
+    out["training_domain"]["from"] = training["from"];
+  } else {
+    out["training_domain"] = training;
+  }
   return out;
 }
 
@@ -51,6 +107,10 @@ json report_json(const json& run, const json& summary, const std::string& shard)
 void add_walk(json& report, const json& scenes) { report["scenes"] = scenes; }
 
 int print_report(const ParsedArgs& args, const json& report, const std::vector<std::string>& methods) {
+  // The training-domain warning reaches a scripted run's log too.
+  const json& domain = report["training_domain"];
+  if (domain.contains("warning") && domain["warning"].is_string())
+    std::cerr << "eval: warning: " << domain["warning"].get<std::string>() << "\n";
   if (args.has("json")) {
     std::cout << report.dump(2) << "\n";
     return 0;
@@ -128,7 +188,8 @@ int eval(const ParsedArgs& args) {
                  {"scenes", filter.scenes},
                  {"limit", filter.limit == SIZE_MAX ? json(nullptr) : json(filter.limit)},
                  {"setting", {{"history_s", settings.samples.history_s}, {"future_s", settings.samples.future_s}}},
-                 {"tunables", tunables}};
+                 {"tunables", tunables},
+                 {"training_speed_bands", training_speed_bands(model.notes_json(), model_path, index, settings)}};
   std::optional<ShardWriter> shard_out;
   if (auto dir = args.get("out")) shard_out.emplace(*dir, kShardKind, filter.shard, run);
 

@@ -54,6 +54,31 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
       }
     }
   }
+  // By the target's initial speed, beside the model's training samples where the report knows them.
+  if (report.contains("by_speed") && !report["by_speed"].empty()) {
+    const json& domain = report.value("training_domain", json::object());
+    std::printf("\nby the target's initial speed: samples, share, share of the model's training samples, then per method "
+                "MR6 / minFDE6\n");
+    for (const auto& [band, g] : report["by_speed"].items()) {
+      std::string training = "     ?";
+      for (const auto& b : domain.value("bands", json::array()))
+        if (b["band"] == band) {
+          char text[32];
+          std::snprintf(text, sizeof text, "%5.1f%%%s", 100 * b["training_share"].get<double>(),
+                        b["under_represented"].get<bool>() ? " (!)" : "");
+          training = text;
+        }
+      std::printf("  %-10s %6zu %5.1f%% %s", band.c_str(), g["samples"].get<std::size_t>(),
+                  100.0 * g["samples"].get<double>() / std::max(1.0, report["samples"].get<double>()), training.c_str());
+      for (const std::string& m : methods)
+        std::printf("  %s %.3f / %.2f", m.c_str(), g["methods"][m]["MR6"].get<double>(), g["methods"][m]["minFDE6"].get<double>());
+      std::printf("\n");
+    }
+    if (domain.contains("unknown")) std::printf("  (training samples' speeds unknown: %s)\n", domain["unknown"].get<std::string>().c_str());
+    else if (domain.contains("from")) std::printf("  (training samples: %s)\n", domain["from"].get<std::string>().c_str());
+    if (domain.contains("warning") && domain["warning"].is_string())
+      std::printf("  warning: %s\n", domain["warning"].get<std::string>().c_str());
+  }
   if (report.contains("fallbacks_to_cv") && !report["fallbacks_to_cv"].empty()) {
     std::printf("\nfell back to CV (no feasible candidate; `prime render --grid 3x3 --failures --metric fallback` or the "
                 "failure browser's \"fallback\" metric lists them):\n");

@@ -21,6 +21,7 @@
 #include "pipeline/input_error.h"
 #include "pipeline/run_settings.h"
 #include "pipeline/sample_selection.h"
+#include "pipeline/training_domain.h"
 #include "param_args.h"
 #include "scene_args.h"
 #include "training_curves.h"
@@ -367,6 +368,32 @@ std::optional<double> validation_min_fde6(const json& entry) {
   return sum / samples;
 }
 
+// The training side's targets in initial-speed bands (pipeline/training_domain.h), recorded
+// in the split summary (so in the log and the model's notes): `prime eval` then says where
+// the samples it scores lie outside what the model learned from. Counted again from the
+// scenes, since a cached example keeps no state estimate; cheap beside the feature pass.
+template <class Example>
+void record_training_domain(const ParsedArgs& args, const ParamSet& params, Split<Example>& parts) {
+  pipeline::SampleKeys keys;
+  std::set<std::string> scenes;
+  for (const Example& ex : parts.train) {
+    keys.insert({ex.scene_id, ex.target_id, ex.t0});
+    scenes.insert(ex.scene_id);
+  }
+  pipeline::SampleFilter filter;
+  filter.scenes.assign(scenes.begin(), scenes.end());
+  pipeline::SpeedBandCounts counts{};
+  if (!scenes.empty())
+    for (const auto& root : split_list(args.require("data"))) {
+      const pipeline::SpeedBandCounts c = pipeline::count_speed_bands(
+          index_or_fail(root), filter, SampleSettings::from(params), KalmanSettings::from(params), &keys);
+      for (std::size_t b = 0; b < counts.size(); ++b) counts[b] += c[b];
+    }
+  parts.summary["training_domain"] = {
+      {"speed_bands", pipeline::speed_band_counts_json(counts)},
+      {"of", "the training samples at this run's setting: the target's estimated speed at t0 (the generator's state)"}};
+}
+
 // The shared training run: resume from the checkpoint, then per epoch train (the learning
 // rate schedule is the trainers' shared step decay), validate, checkpoint, save the model
 // and the log. Checkpoints and models are written beside and renamed (model_file.h), so
@@ -630,6 +657,7 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   const std::size_t other_grid = primary.other_grid;
   const json cache_log = primary.cache_log;
   Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
+  record_training_domain(args, run.params, parts);
   // --mix-settings: the training side of other settings' samples joins this one's (the
   // network reads sequences of any length); validation, the chosen epoch and the model's
   // recorded setting stay --setting's. Their validation side is dropped, so no validation
@@ -745,6 +773,7 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
     std::cerr << "train: " << other_shape << " samples skipped: their history or horizon has another number of steps than "
               << rs.history_steps << " + " << rs.future_steps << "\n";
   Split<RegressorExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
+  record_training_domain(args, run.params, parts);
 
   Regressor model(rs, settings.model, settings.train.seed);
   model.set_trained_setting(ModelSetting::requested(run.params));

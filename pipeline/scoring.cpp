@@ -3,7 +3,9 @@
 #include "estimation/state_estimate.h"
 #include "generator/coverage.h"
 #include "pipeline/dataset_source.h"
+#include "pipeline/training_domain.h"
 
+#include <array>
 #include <optional>
 
 namespace prime::pipeline {
@@ -88,6 +90,7 @@ json evaluate_sample(const Scene& scene, const PredictionSample& sample, std::si
     imported_missing = imported_missing || f.missing;
   }
   record["scored"] = true;
+  record["initial_speed_mps"] = state.speed;
   record["feasible"] = set.feasible.size();
   record["oracle_fde"] = best ? json(best->fde) : json(nullptr);
   record["oracle_miss"] = !best || best->miss;
@@ -168,6 +171,7 @@ json group_json(const GroupTotals& g, const std::vector<std::string>& methods) {
 json summarize_records(const std::vector<json>& records, const std::vector<std::string>& methods) {
   GroupTotals all;
   std::map<std::string, GroupTotals> by_source, by_dataset;
+  std::array<GroupTotals, kSpeedBands> by_speed;
   std::size_t fallbacks = 0, imported_missing = 0, without_truth = 0;
   json fallbacks_by_method = json::object(), failed = json::array();
   for (const json& r : records) {
@@ -183,6 +187,8 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
       add_record(all, r, methods);
       add_record(by_source[source], r, methods);
       add_record(by_dataset[r.value("dataset", source)], r, methods);  // records written before "dataset": their source
+      if (r.contains("initial_speed_mps"))  // records written before it: in no band
+        add_record(by_speed[speed_band(r.at("initial_speed_mps").get<double>())], r, methods);
       fallbacks += r.at("prime_fallback").get<bool>();
       imported_missing += r.at("imported_missing").get<bool>();
       for (const auto& m : r.value("fallbacks", json::array())) {
@@ -204,6 +210,9 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
   for (const auto& [source, g] : by_source) out["by_source"][source] = group_json(g, methods);
   out["by_dataset"] = json::object();
   for (const auto& [dataset, g] : by_dataset) out["by_dataset"][dataset] = group_json(g, methods);
+  out["by_speed"] = json::object();  // the bands that hold samples (an empty one has no rates)
+  for (std::size_t b = 0; b < kSpeedBands; ++b)
+    if (by_speed[b].samples) out["by_speed"][speed_band_label(b)] = group_json(by_speed[b], methods);
   return out;
 }
 

@@ -40,8 +40,11 @@ nlohmann::json evaluate_sample(const Scene& scene, const PredictionSample& sampl
 // "imported_missing", "samples_without_full_truth", "samples_failed": [{scene, target, t0,
 // reason}], "methods": {NAME: {minADE1, minFDE1, MR1, minADE6, minFDE6, p_minADE6,
 // p_minFDE6, brier_minFDE6, MR6, infeasible}}, "by_source": {"real"|"synthetic":
-// {"samples", "oracle_MR", "methods"}}, "by_dataset": {dataset_source(): the same}} with
-// rates as fractions. Throws std::runtime_error
+// {"samples", "oracle_MR", "methods"}}, "by_dataset": {dataset_source(): the same},
+// "by_speed": {speed_band_label(): the same, over the samples whose target's estimated
+// speed at t0 ("initial_speed_mps" in the record) falls in that band; bands without
+// samples left out}} with rates as
+// fractions. Throws std::runtime_error
 // naming the record for a malformed one.
 nlohmann::json summarize_records(const std::vector<nlohmann::json>& records, const std::vector<std::string>& methods);
 
