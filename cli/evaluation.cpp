@@ -2,6 +2,7 @@
 
 #include "model_args.h"
 #include "pipeline/nn_library.h"
+#include "pipeline/training_domain.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -59,7 +60,10 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
     const json& domain = report.value("training_domain", json::object());
     std::printf("\nby the target's initial speed: samples, share, share of the model's training samples, then per method "
                 "MR6 / minFDE6\n");
-    for (const auto& [band, g] : report["by_speed"].items()) {
+    for (std::size_t b = 0; b < pipeline::kSpeedBands; ++b) {  // in band order, not the JSON's
+      const std::string band = pipeline::speed_band_label(b);
+      if (!report["by_speed"].contains(band)) continue;
+      const json& g = report["by_speed"][band];
       std::string training = "     ?";
       for (const auto& b : domain.value("bands", json::array()))
         if (b["band"] == band) {
