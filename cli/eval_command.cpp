@@ -239,7 +239,7 @@ int eval(const ParsedArgs& args) {
 std::vector<CommandSpec> eval_commands() {
   return {{"eval", "metrics of PRIME and baselines side by side (Table 1 columns), per-sample results as JSON lines",
            with_params(with_selection({text("data", "DIR", "dataset folder"),
-                        text("model", "PATH", "model file (default samples/model/prime.pt)"),
+                        text("model", "PATH", "model file, or A.pt+B.pt to score an ensemble of them (default samples/model/prime.pt)"),
                         text("baselines", "LIST", "comma-separated: cv, ranker, regressor, nn (default cv,ranker; nn needs --held-out or --scenes)"),
                         text("regressor", "PATH", "the learned regressor's model file (default samples/model/regressor.pt)"),
                         text("per-sample", "FILE", "write one JSON line per sample (every method's metrics, the oracle)"),

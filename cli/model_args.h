@@ -40,6 +40,7 @@ std::string resolve_model_path(const std::optional<std::string>& model, const Pa
 // (ModelFileError naming each difference), the others come from the file; and its
 // trained setting must be the requested one (check_model_setting: ModelSettingError
 // naming both and the flag to change; a note on stderr for a file without the record).
+// "A.pt+B.pt" loads each so and scores them as one ensemble (Evaluator::ensemble).
 Evaluator load_model_for(const std::string& path, const ParamSet& params);
 // The same for the regressor baseline (--regressor).
 Regressor load_regressor_for(const std::string& path, const ParamSet& params);

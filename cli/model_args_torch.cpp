@@ -54,7 +54,8 @@ std::string repository_file(const std::string& relative) {
   return relative;
 }
 
-Evaluator load_model_for(const std::string& path, const ParamSet& params) {
+namespace {
+Evaluator load_one_model(const std::string& path, const ParamSet& params) {
   const ModelSettings requested = ModelSettings::from(params);
   bool any_set = false;
   for (const auto& [name, value] : requested.values()) any_set = any_set || !params.is_default(name);
@@ -73,6 +74,23 @@ Evaluator load_model_for(const std::string& path, const ParamSet& params) {
     throw ModelFileError("model file " + path + " has another architecture: " + why);
   }
   return model;
+}
+}  // namespace
+
+Evaluator load_model_for(const std::string& path, const ParamSet& params) {
+  // "A+B+...": an ensemble of those files (Evaluator::ensemble), unless a file has that name.
+  if (path.find('+') == std::string::npos || std::filesystem::exists(path)) return load_one_model(path, params);
+  std::vector<std::string> names;
+  for (std::size_t start = 0;;) {
+    const std::size_t plus = path.find('+', start);
+    names.push_back(path.substr(start, plus == std::string::npos ? std::string::npos : plus - start));
+    if (names.back().empty()) throw ModelFileError("--model " + path + ": an empty member name in the ensemble (A+B)");
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  std::vector<Evaluator> members;
+  for (const auto& name : names) members.push_back(load_one_model(name, params));
+  return Evaluator::ensemble(std::move(members), names);
 }
 
 std::string settings_help() {

@@ -77,7 +77,7 @@ std::vector<CommandSpec> predict_commands() {
                         text("scene", "ID", "scene id").needed(),
                         text("target", "ID", "target track (default: the scene's first sample)"),
                         count("t0", "STEP", "current step index (default: the sample's)"),
-                        text("model", "PATH", "model file (default: samples/model/prime.pt of the source tree)"),
+                        text("model", "PATH", "model file, or A.pt+B.pt to score an ensemble of them (default: samples/model/prime.pt of the source tree)"),
                         tunable("k", "predict.k"),
                         threads_option("torch threads (default 1: more only pays on otherwise idle cores)"),
                         flag("json", "print one JSON document (what predict always prints; accepted like every report command's)")}),

@@ -148,7 +148,7 @@ std::vector<CommandSpec> serve_commands() {
   return {{"serve",
            "start the web workbench (JSON API and interactive page) on a dataset; prints the URL",
            with_params({text("data", "DIR", "dataset folder (default: samples)"),
-                        text("model", "PATH", "model file (default: samples/model/prime.pt when it exists)"),
+                        text("model", "PATH", "model file, or A.pt+B.pt to score an ensemble of them (default: samples/model/prime.pt when it exists)"),
                         text("host", "H", "address to bind (default 127.0.0.1: this machine only; any other needs a token)"),
                         text("allow-host", "NAME", "also answer requests for this Host name, e.g. a reverse proxy's").repeated(),
                         text("token", "TOKEN", "require this access token, 16+ characters (PRIME_TOKEN does the same unseen by ps)"),

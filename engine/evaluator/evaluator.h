@@ -51,6 +51,18 @@ class Evaluator {
   // those parts are added at zero and every other weight is the file's. Any other
   // difference throws as load(path, expected) does.
   static Evaluator load_extended(const std::string& path, const ModelSettings& expected);
+  // A deep ensemble of loaded models, scored as one: each candidate's probability is the
+  // normalised geometric mean of the members' (the softmax of their mean log-probability),
+  // so a candidate every member finds likely stays likely and one only a member likes is
+  // damped. Independently trained runs of one recipe disagree most on scenes unlike their
+  // training data; averaging them lowers that seed-to-seed variance. The members must share
+  // the architecture and the trained setting (ModelFileError naming the member that
+  // differs, and how; `names` label them, e.g. their files). The ensemble's notes are the
+  // first member's, its parameter count the members' sum. It cannot be trained (Trainer
+  // throws) or saved (save throws): it is its member files.
+  static Evaluator ensemble(std::vector<Evaluator> members, const std::vector<std::string>& names);
+  std::size_t members() const;  // 1 for a single model
+
   // notes_json: a JSON object stored in the header (training command, data counts...).
   void save(const std::string& path, const std::string& notes_json = "{}") const;
   // The header's notes of a loaded model ("{}" for a fresh one).

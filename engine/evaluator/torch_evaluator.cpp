@@ -132,9 +132,40 @@ void Evaluator::set_trained_setting(const ModelSetting& setting) {
   impl_->trained_setting = setting;
   impl_->trained_setting.recorded = true;
 }
-std::size_t Evaluator::parameter_count() const { return net::parameter_count(impl_->net); }
+std::size_t Evaluator::parameter_count() const {
+  std::size_t n = net::parameter_count(impl_->net);
+  for (const auto& member : impl_->more) n += net::parameter_count(member);
+  return n;
+}
+std::size_t Evaluator::members() const { return 1 + impl_->more.size(); }
+
+Evaluator Evaluator::ensemble(std::vector<Evaluator> members, const std::vector<std::string>& names) {
+  if (members.empty()) throw ModelFileError("an ensemble needs at least one model");
+  if (names.size() != members.size())
+    throw std::invalid_argument("Evaluator::ensemble: " + std::to_string(names.size()) + " names for " +
+                                std::to_string(members.size()) + " members");
+  Evaluator out = std::move(members[0]);
+  for (std::size_t i = 1; i < members.size(); ++i) {
+    Evaluator& m = members[i];
+    if (m.members() != 1) throw ModelFileError("ensemble member " + names[i] + " is itself an ensemble: list its members");
+    const auto diff = architecture_differences(m.settings(), out.settings());
+    if (!diff.empty()) {
+      std::string why;
+      for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
+      throw ModelFileError("ensemble member " + names[i] + " has another architecture than " + names[0] + ": " + why);
+    }
+    if (!same_setting(m.trained_setting(), out.trained_setting()))
+      throw ModelFileError("ensemble member " + names[i] + " was trained for " + m.trained_setting().describe() + ", " +
+                           names[0] + " for " + out.trained_setting().describe() + ": every member must share one setting");
+    out.impl_->more.push_back(m.impl_->net);
+  }
+  return out;
+}
 
 void Evaluator::save(const std::string& path, const std::string& notes_json) const {
+  if (!impl_->more.empty())
+    throw ModelFileError("cannot save an ensemble of " + std::to_string(members()) + " models as " + path +
+                         ": it is its member files (--model A+B)");
   nlohmann::json header;
   header["format"] = "prime-evaluator";
   header["model"] = nlohmann::json::parse(evaluator_detail::settings_json(impl_->settings));
@@ -213,7 +244,15 @@ std::vector<std::vector<float>> Evaluator::score_batch(const std::vector<const S
   if (scored.empty()) return out;
   torch::InferenceMode guard;
   const FeatureBatch batch = collate(scored);
-  const torch::Tensor probs = impl_->net->forward(net::to_tensors(batch)).exp().contiguous();
+  const net::BatchTensors tensors = net::to_tensors(batch);
+  torch::Tensor log_probs = impl_->net->forward(tensors);
+  if (!impl_->more.empty()) {
+    // The normalised geometric mean of the members' probabilities (padded candidates stay
+    // at about -1e9 in every member, so they stay out).
+    for (net::PrimeNet member : impl_->more) log_probs = log_probs + member->forward(tensors);  // a holder copy: forward is not const
+    log_probs = torch::log_softmax(log_probs / static_cast<double>(members()), 1);
+  }
+  const torch::Tensor probs = log_probs.exp().contiguous();
   const float* p = probs.data_ptr<float>();
   for (std::size_t b = 0; b < scored.size(); ++b) {
     const float* row = p + b * batch.num_candidates;

@@ -4,6 +4,7 @@
 #include "evaluator/torch_network.h"
 
 #include <string>
+#include <vector>
 
 namespace prime {
 
@@ -11,6 +12,8 @@ struct Evaluator::Impl {
   explicit Impl(const ModelSettings& s) : settings(s), net(s) {}
   ModelSettings settings;
   net::PrimeNet net;
+  // An ensemble's other members (Evaluator::ensemble), same architecture; empty for one model.
+  std::vector<net::PrimeNet> more;
   std::string notes_json = "{}";
   ModelSetting trained_setting;
 };

@@ -190,7 +190,17 @@ double label_temperature(double tau, std::size_t future_steps, std::size_t refer
   return tau * static_cast<double>(future_steps) / static_cast<double>(reference_steps);
 }
 
-Trainer::Trainer(Evaluator& model, const TrainSettings& settings) : impl_(std::make_unique<Impl>(model, settings)) {}
+namespace {
+Evaluator& trainable(Evaluator& model) {
+  if (model.members() != 1)
+    throw ModelFileError("an ensemble of " + std::to_string(model.members()) +
+                         " models cannot be trained: train (or --init-from) one of its members");
+  return model;
+}
+}  // namespace
+
+Trainer::Trainer(Evaluator& model, const TrainSettings& settings)
+    : impl_(std::make_unique<Impl>(trainable(model), settings)) {}
 Trainer::~Trainer() = default;
 
 double Trainer::learning_rate(std::size_t epoch) const {
