@@ -26,6 +26,20 @@ done; wait
 $P train --data ../shared/data --split train --epochs 20 --method regressor --out /tmp/m/regressor.pt \
   --param train.batch=16 --param train.lr_step_epochs=10 --param train.learning_rate=0.0005 --resume --threads 1 --quiet
 
+# prime_seed2.pt: the same av1 recipe with train.seed=2 (its other initialisation, shuffling
+# and augmentation), made 2026-12-17 03:27-03:58 UTC (31 min, load 2-4) from a build of
+# a6b4aaa on today's candidates; the file is epoch 6 (lowest validation minFDE6). Not a
+# default: it is the second member of the ensemble `--model
+# samples/model/prime.pt+samples/model/prime_seed2.pt` (README, Evaluation, "Ensembles").
+for r in 0 1; do
+  WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=29591 \
+    $P train --data ../shared/data --split train --epochs 12 --out /tmp/m/prime_seed2.pt \
+      --log /tmp/m/prime_seed2_training_log.json --param train.seed=2 \
+      --param model.step_norm=0 --param model.candidate_summary=1 \
+      --param train.batch=16 --param train.lr_step_epochs=8 --param train.max_candidates=96 \
+      --param train.keep_nearest=1 --validate-every 2 --resume --threads 1 --quiet &
+done; wait
+
 # Argoverse 2 setting (5 s + 6 s), made 2026-12-16 18:01-18:12 UTC (10 min, load 6) from the
 # same build: PRIME fine-tuned from the av1 model above (--init-from; trained from scratch
 # on these 996 windows it stayed near uniform), 8 epochs on two ranks, the file is epoch 4;
