@@ -58,8 +58,8 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
   // By the target's initial speed, beside the model's training samples where the report knows them.
   if (report.contains("by_speed") && !report["by_speed"].empty()) {
     const json& domain = report.value("training_domain", json::object());
-    std::printf("\nby the target's initial speed: samples, share, share of the model's training samples, then per method "
-                "MR6 / minFDE6\n");
+    std::printf("\nby the target's initial speed: samples, share, share of the model's training samples, oracle MR, then "
+                "per method MR6 / minFDE6\n");
     for (std::size_t b = 0; b < pipeline::kSpeedBands; ++b) {  // in band order, not the JSON's
       const std::string band = pipeline::speed_band_label(b);
       if (!report["by_speed"].contains(band)) continue;
@@ -72,8 +72,9 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
                         b["under_represented"].get<bool>() ? " (!)" : "");
           training = text;
         }
-      std::printf("  %-10s %6zu %5.1f%% %s", band.c_str(), g["samples"].get<std::size_t>(),
-                  100.0 * g["samples"].get<double>() / std::max(1.0, report["samples"].get<double>()), training.c_str());
+      std::printf("  %-10s %6zu %5.1f%% %s %6.3f", band.c_str(), g["samples"].get<std::size_t>(),
+                  100.0 * g["samples"].get<double>() / std::max(1.0, report["samples"].get<double>()), training.c_str(),
+                  g["oracle_MR"].get<double>());
       for (const std::string& m : methods)
         std::printf("  %s %.3f / %.2f", m.c_str(), g["methods"][m]["MR6"].get<double>(), g["methods"][m]["minFDE6"].get<double>());
       std::printf("\n");
