@@ -43,9 +43,8 @@ nlohmann::json evaluate_sample(const Scene& scene, const PredictionSample& sampl
 // {"samples", "oracle_MR", "methods"}}, "by_dataset": {dataset_source(): the same},
 // "by_speed": {speed_band_label(): the same, over the samples whose target's estimated
 // speed at t0 ("initial_speed_mps" in the record) falls in that band; bands without
-// samples left out}} with rates as
-// fractions. Throws std::runtime_error
-// naming the record for a malformed one.
+// samples left out}} with rates as fractions. Throws std::runtime_error naming the record
+// for a malformed one.
 nlohmann::json summarize_records(const std::vector<nlohmann::json>& records, const std::vector<std::string>& methods);
 
 }  // namespace prime::pipeline
