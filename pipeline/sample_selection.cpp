@@ -130,7 +130,7 @@ json DatasetWalk::to_json() const { return {{"scenes", scenes_json()}, {"samples
 
 DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& settings,
                             const SampleVisit& visit, const std::string& progress_label,
-                            const std::function<void()>& after_scene) {
+                            const std::function<void()>& after_scene, bool progress) {
   const auto start = std::chrono::steady_clock::now();
   DatasetWalk walk;
   std::size_t position = 0;
@@ -162,7 +162,7 @@ DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& f
                   << " (sample skipped)\n";
         walk.samples_failed.push_back({i, scene.id, sample.target_id, sample.t0, e.what()});
       }
-      if (++walk.samples_visited % 50 == 0) {
+      if (++walk.samples_visited % 50 == 0 && progress) {
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr, "%s: %zu samples, %.1f samples/s\n", progress_label.c_str(), walk.samples_visited,
                      walk.samples_visited / s);

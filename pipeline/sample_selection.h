@@ -94,8 +94,10 @@ using SampleVisit = std::function<void(const Scene&, const PredictionSample&, st
 // the walk (the request itself is wrong); any other exception is reported on stderr, counted
 // in samples_failed, and the walk goes on.
 // after_scene, when given, runs after each selected scene (loaded, failed or without samples).
+// progress false leaves out the progress lines (a quick pass beside the real work); failures
+// are still named.
 DatasetWalk for_each_sample(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& settings,
                             const SampleVisit& visit, const std::string& progress_label,
-                            const std::function<void()>& after_scene = {});
+                            const std::function<void()>& after_scene = {}, bool progress = true);
 
 }  // namespace prime::pipeline

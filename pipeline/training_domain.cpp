@@ -50,7 +50,7 @@ SpeedBandCounts count_speed_bands(const io::DatasetIndex& index, const SampleFil
         if (!target) return;
         ++counts[speed_band(estimate_state(*target, sample.first_step(), sample.t0, scene.dt, kalman).speed)];
       },
-      "training speeds");
+      "training speeds", {}, false);
   return counts;
 }
 
