@@ -16,15 +16,6 @@
 namespace prime {
 namespace {
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ModelFileError& e) {
-    return e.what();
-  }
-  return "(no ModelFileError)";
-}
-
 std::vector<Evaluator> two(std::uint64_t a, std::uint64_t b, const ModelSettings& settings = testing::tiny_model()) {
   std::vector<Evaluator> out;
   out.emplace_back(settings, a);
@@ -75,7 +66,7 @@ TEST(EvaluatorEnsemble, MembersOfAnotherArchitectureOrSettingAreRefusedByName) {
   std::vector<Evaluator> mixed;
   mixed.emplace_back(testing::tiny_model(), 1);
   mixed.emplace_back(wider, 2);
-  const std::string arch = message_of([&] { Evaluator::ensemble(std::move(mixed), {"small.pt", "wide.pt"}); });
+  const std::string arch = testing::model_file_error_of([&] { Evaluator::ensemble(std::move(mixed), {"small.pt", "wide.pt"}); });
   EXPECT_NE(arch.find("wide.pt has another architecture than small.pt"), std::string::npos) << arch;
   EXPECT_NE(arch.find("model.hidden: file 32, expected 16"), std::string::npos) << arch;
 
@@ -84,19 +75,19 @@ TEST(EvaluatorEnsemble, MembersOfAnotherArchitectureOrSettingAreRefusedByName) {
   av2.history_s = 5.0;
   av2.future_s = 6.0;
   horizons[1].set_trained_setting(av2);
-  const std::string setting = message_of([&] { Evaluator::ensemble(std::move(horizons), {"av1.pt", "av2.pt"}); });
+  const std::string setting = testing::model_file_error_of([&] { Evaluator::ensemble(std::move(horizons), {"av1.pt", "av2.pt"}); });
   EXPECT_NE(setting.find("av2.pt was trained for"), std::string::npos) << setting;
   EXPECT_NE(setting.find("every member must share one setting"), std::string::npos) << setting;
 
-  EXPECT_NE(message_of([] { Evaluator::ensemble({}, {}); }).find("at least one model"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([] { Evaluator::ensemble({}, {}); }).find("at least one model"), std::string::npos);
 }
 
 TEST(EvaluatorEnsemble, AnEnsembleIsNeitherTrainedNorSaved) {
   Evaluator both = Evaluator::ensemble(two(1, 2), {"a", "b"});
-  const std::string trained = message_of([&] { Trainer trainer(both, TrainSettings{}); });
+  const std::string trained = testing::model_file_error_of([&] { Trainer trainer(both, TrainSettings{}); });
   EXPECT_NE(trained.find("cannot be trained"), std::string::npos) << trained;
   const auto dir = testing::scratch_dir("evaluator_ensemble");
-  const std::string saved = message_of([&] { both.save((dir / "e.pt").string()); });
+  const std::string saved = testing::model_file_error_of([&] { both.save((dir / "e.pt").string()); });
   EXPECT_NE(saved.find("cannot save an ensemble of 2 models"), std::string::npos) << saved;
   EXPECT_FALSE(std::filesystem::exists(dir / "e.pt"));
 }

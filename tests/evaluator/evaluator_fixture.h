@@ -1,11 +1,13 @@
 #pragma once
 // Training examples from the repository's 24 synthetic sample scenes (samples/scenes),
 // built once per test program, and small model configurations that run in seconds.
+#include "evaluator/evaluator.h"
 #include "evaluator/training_example.h"
 #include "generator/candidates.h"
 #include "io/dataset.h"
 #include "pipeline/param_catalog.h"
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -66,6 +68,17 @@ inline std::vector<TrainingExample> examples_for(const ModelSettings& model, boo
   for (const auto& s : windows ? window_scenes() : sample_scenes())
     if (auto ex = make_training_example(s.scene, s.sample, s.set, model)) out.push_back(std::move(*ex));
   return out;
+}
+
+// The message of the ModelFileError that f throws, or "(no ModelFileError)": what the
+// model-file tests compare against the words a user should read.
+inline std::string model_file_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ModelFileError& e) {
+    return e.what();
+  }
+  return "(no ModelFileError)";
 }
 
 }  // namespace prime::testing

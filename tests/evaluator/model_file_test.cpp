@@ -8,15 +8,6 @@
 namespace prime {
 namespace {
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ModelFileError& e) {
-    return e.what();
-  }
-  return "(no ModelFileError)";
-}
-
 // The model saved as a file written before `tunable` existed: its header without it.
 std::string save_without_tunable(const Evaluator& model, const std::filesystem::path& dir, const std::string& tunable) {
   model.save((dir / "new.pt").string());
@@ -78,7 +69,7 @@ TEST(EvaluatorModelFile, AModelWithoutTheSummaryExtendsToOneWithItScoringTheSame
 
   ModelSettings with = without;
   with.candidate_summary = true;
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "old.pt").string(), with); }).find("model.candidate_summary"),
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "old.pt").string(), with); }).find("model.candidate_summary"),
             std::string::npos);
   const Evaluator extended = Evaluator::load_extended((dir / "old.pt").string(), with);
   EXPECT_TRUE(extended.settings().candidate_summary);
@@ -92,10 +83,10 @@ TEST(EvaluatorModelFile, AModelWithoutTheSummaryExtendsToOneWithItScoringTheSame
   // Nothing else is extended: another size, or taking the summary away, is refused.
   ModelSettings wider = with;
   wider.hidden += 4;
-  EXPECT_NE(message_of([&] { Evaluator::load_extended((dir / "old.pt").string(), wider); }).find("model.hidden"),
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load_extended((dir / "old.pt").string(), wider); }).find("model.hidden"),
             std::string::npos);
   extended.save((dir / "with.pt").string());
-  EXPECT_NE(message_of([&] { Evaluator::load_extended((dir / "with.pt").string(), without); })
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load_extended((dir / "with.pt").string(), without); })
                 .find("model.candidate_summary"),
             std::string::npos);
 }
@@ -106,26 +97,26 @@ TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
   Evaluator(testing::tiny_model(), 1).save(good);
   const std::string bytes = testing::read_file(good);
 
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "absent.pt").string()); }).find("not found"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "absent.pt").string()); }).find("not found"), std::string::npos);
 
   testing::write_file(dir / "short.pt", bytes.substr(0, bytes.size() - 100));
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "short.pt").string()); }).find("truncated"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "short.pt").string()); }).find("truncated"), std::string::npos);
 
   testing::write_file(dir / "header_only.pt", bytes.substr(0, bytes.find('\n') + 10));
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "header_only.pt").string()); }).find("model file"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "header_only.pt").string()); }).find("model file"), std::string::npos);
 
   std::string flipped = bytes;
   flipped[flipped.size() - 50] ^= 0x55;
   testing::write_file(dir / "flipped.pt", flipped);
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "flipped.pt").string()); }).find("damaged"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "flipped.pt").string()); }).find("damaged"), std::string::npos);
 
   testing::write_file(dir / "other.pt", "PK\x03\x04 some zip archive");
-  EXPECT_NE(message_of([&] { Evaluator::load((dir / "other.pt").string()); }).find("is not a"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Evaluator::load((dir / "other.pt").string()); }).find("is not a"), std::string::npos);
 
   ModelSettings other = testing::tiny_model();
   other.hidden = 24;
   other.use_f2f = false;
-  const std::string mismatch = message_of([&] { Evaluator::load(good, other); });
+  const std::string mismatch = testing::model_file_error_of([&] { Evaluator::load(good, other); });
   EXPECT_NE(mismatch.find("model.hidden: file 16, expected 24"), std::string::npos) << mismatch;
   EXPECT_NE(mismatch.find("model.use_f2f"), std::string::npos) << mismatch;
   EXPECT_EQ(mismatch.find("model.mlp_hidden"), std::string::npos) << mismatch;
@@ -135,7 +126,7 @@ TEST(EvaluatorModelFile, BadFilesGiveClearErrors) {
   const auto at = renamed.find("model.hidden");
   renamed.replace(at, 12, "model.hidder");
   testing::write_file(dir / "renamed.pt", renamed);
-  const std::string incompatible = message_of([&] { Evaluator::load((dir / "renamed.pt").string()); });
+  const std::string incompatible = testing::model_file_error_of([&] { Evaluator::load((dir / "renamed.pt").string()); });
   EXPECT_NE(incompatible.find("unknown model.hidder"), std::string::npos) << incompatible;
   EXPECT_NE(incompatible.find("missing model.hidden"), std::string::npos) << incompatible;
 }
@@ -157,7 +148,7 @@ TEST(EvaluatorModelFile, CheckpointRestoresWeightsAndRejectsOtherArchitectures) 
   other.mlp_hidden = 64;
   Evaluator different(other, 1);
   Trainer t(different, TrainSettings{});
-  const std::string why = message_of([&] { t.load_checkpoint((dir / "c.ckpt").string()); });
+  const std::string why = testing::model_file_error_of([&] { t.load_checkpoint((dir / "c.ckpt").string()); });
   EXPECT_NE(why.find("model.mlp_hidden"), std::string::npos) << why;
 }
 

@@ -10,15 +10,6 @@
 namespace prime {
 namespace {
 
-std::string model_error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ModelFileError& e) {
-    return e.what();
-  }
-  return "(no ModelFileError)";
-}
-
 // Small enough that a few hundred steps take seconds.
 RegressorSettings tiny_regressor() {
   RegressorSettings s;
@@ -128,17 +119,17 @@ TEST(Regressor, BadFilesGiveModelFileErrors) {
   Regressor(tiny_regressor(), testing::tiny_model(), 1).save(good);
   const std::string bytes = testing::read_file(good);
 
-  EXPECT_NE(model_error_of([&] { Regressor::load((dir / "absent.pt").string()); }).find("not found"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Regressor::load((dir / "absent.pt").string()); }).find("not found"), std::string::npos);
 
   testing::write_file(dir / "short.pt", bytes.substr(0, bytes.size() - 100));
-  EXPECT_NE(model_error_of([&] { Regressor::load((dir / "short.pt").string()); }).find("truncated"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Regressor::load((dir / "short.pt").string()); }).find("truncated"), std::string::npos);
 
   testing::write_file(dir / "header_only.pt", bytes.substr(0, bytes.find('\n') + 10));
-  EXPECT_NE(model_error_of([&] { Regressor::load((dir / "header_only.pt").string()); }).find("model file"), std::string::npos);
+  EXPECT_NE(testing::model_file_error_of([&] { Regressor::load((dir / "header_only.pt").string()); }).find("model file"), std::string::npos);
 
   // PRIME's evaluator file is another format.
   Evaluator(testing::tiny_model(), 1).save((dir / "prime.pt").string());
-  const std::string other = model_error_of([&] { Regressor::load((dir / "prime.pt").string()); });
+  const std::string other = testing::model_file_error_of([&] { Regressor::load((dir / "prime.pt").string()); });
   EXPECT_NE(other.find("is not a PRIME-REGRESSOR"), std::string::npos) << other;
 
   // A header from another build: a tunable this build does not know.
@@ -147,7 +138,7 @@ TEST(Regressor, BadFilesGiveModelFileErrors) {
   ASSERT_NE(at, std::string::npos);
   renamed.replace(at, 15, "regressor.nodes");
   testing::write_file(dir / "renamed.pt", renamed);
-  const std::string incompatible = model_error_of([&] { Regressor::load((dir / "renamed.pt").string()); });
+  const std::string incompatible = testing::model_file_error_of([&] { Regressor::load((dir / "renamed.pt").string()); });
   EXPECT_NE(incompatible.find("unknown regressor.nodes"), std::string::npos) << incompatible;
   EXPECT_NE(incompatible.find("missing regressor.modes"), std::string::npos) << incompatible;
 }
@@ -250,7 +241,7 @@ TEST(RegressorTraining, CheckpointRestoresWeightsAndRejectsOtherArchitectures) {
   wider.mlp_hidden = 128;
   Regressor different(wider, inputs, 1);
   RegressorTrainer t(different, TrainSettings{});
-  const std::string why = model_error_of([&] { t.load_checkpoint(path); });
+  const std::string why = testing::model_file_error_of([&] { t.load_checkpoint(path); });
   EXPECT_NE(why.find("regressor.mlp_hidden"), std::string::npos) << why;
 }
 
