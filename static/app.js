@@ -925,6 +925,13 @@ function showInspector(selection) {
     const rank = prediction.prediction.trajectories.findIndex((t) => t.candidate_index === selection.index);
     rows.push(['score', score !== undefined ? score.toExponential(3) : '–']);
     rows.push(['selected rank', rank >= 0 ? `${rank + 1} of ${prediction.prediction.k}` : 'not selected']);
+    // What its probability was made of (p ~ mass^a spread^-b, predict.mass_power / spread_power).
+    const mode = rank >= 0 ? prediction.prediction.trajectories[rank] : null;
+    if (mode && mode.mass !== undefined) {
+      rows.push(['probability', mode.probability.toFixed(3)]);
+      rows.push(['covered mass', mode.mass.toFixed(3)]);
+      rows.push(['spread', `${mode.spread_m.toFixed(2)} m`]);
+    }
   } else if (selection.kind === 'feasible') {
     rows.push(['score', prediction.scored === false && prediction.model.loaded ? 'not scored (playback frame)' : 'no model loaded']);
   }

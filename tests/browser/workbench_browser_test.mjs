@@ -96,6 +96,29 @@ try {
   if ((await page.getAttribute('#inspector', 'data-identity')) !== selected) fail(`the inspector does not show the selection ${selected}`);
   // The view's replies carry positions only; a selection brings the other columns for its plots.
   await page.waitForFunction(() => document.querySelectorAll('#inspector svg.plot').length === 3, null, { timeout: 30000 });
+  // The most probable mode, selected by its identity in the URL: the inspector says what its
+  // probability was made of (covered mass and spread, as /api/predict gives them).
+  const top = await page.evaluate(() => {
+    const p = window.workbench.view.prediction;
+    const t = p.prediction.trajectories[0];
+    const c = p.feasible_candidates[t.candidate_index];
+    return { sel: `${c.path}.${c.speed_index}.${c.offset_index}`, mass: t.mass.toFixed(3), spread: `${t.spread_m.toFixed(2)} m` };
+  });
+  // A link restores its selection when it is opened, so the page is opened on that link.
+  const openSelected = async (sel) => {
+    const h = hashOf(page);
+    h.set('sel', sel);
+    await page.evaluate((text) => { location.hash = text; }, h.toString());
+    await page.reload();
+    await page.waitForSelector('body[data-ready=true]', { timeout: 30000 });
+    await page.waitForFunction((s) => document.querySelector('#inspector').dataset.identity === s, sel, { timeout: 30000 });
+  };
+  await openSelected(top.sel);
+  const inspected = await page.textContent('#inspector');
+  for (const word of ['selected rank1 of', 'covered mass' + top.mass, 'spread' + top.spread])
+    if (!inspected.replace(/\s+/g, '').includes(word.replace(/\s+/g, ''))) fail(`the inspector of the top mode lacks '${word}': ${inspected.slice(0, 400)}`);
+  await openSelected(selected);  // back to the clicked candidate, which the steps below follow
+  await page.waitForFunction(() => document.querySelectorAll('#inspector svg.plot').length === 3, null, { timeout: 30000 });
 
   // Compare mode: pin the defaults as A; the methods come from the pipeline's registry.
   await page.click('button[data-tab="compare"]');
