@@ -65,11 +65,11 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
       if (!report["by_speed"].contains(band)) continue;
       const json& g = report["by_speed"][band];
       std::string training = "     ?";
-      for (const auto& b : domain.value("bands", json::array()))
-        if (b["band"] == band) {
+      for (const auto& entry : domain.value("bands", json::array()))
+        if (entry["band"] == band) {
           char text[32];
-          std::snprintf(text, sizeof text, "%5.1f%%%s", 100 * b["training_share"].get<double>(),
-                        b["under_represented"].get<bool>() ? " (!)" : "");
+          std::snprintf(text, sizeof text, "%5.1f%%%s", 100 * entry["training_share"].get<double>(),
+                        entry["under_represented"].get<bool>() ? " (!)" : "");
           training = text;
         }
       std::printf("  %-10s %6zu %5.1f%% %s %6.3f", band.c_str(), g["samples"].get<std::size_t>(),
