@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -64,8 +63,7 @@ json training_speed_bands(const std::string& notes_json, const std::string& mode
   }
   if (!split.contains("fixed_split") || !split["fixed_split"].contains("file") || !split["fixed_split"].contains("trained_on"))
     return {{"unknown", model_path + " records neither its training samples' speeds nor a fixed split to count them on"}};
-  std::string file = split["fixed_split"]["file"].get<std::string>();
-  if (!std::filesystem::exists(file)) file = repository_file(file);
+  const std::string file = repository_file(split["fixed_split"]["file"].get<std::string>());
   SampleFilter training;
   try {
     training.scenes = read_split(file, split["fixed_split"]["trained_on"].get<std::string>());

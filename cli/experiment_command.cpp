@@ -1,6 +1,7 @@
 // prime experiment tracking | ablation | curves | calibrate: the paper's robustness and
-// ablation experiments, training curves and the mode probabilities' fit as commands. Each prints a table, writes DIR/<name>.json and an SVG plot DIR/<name>.svg,
-// and with --json prints the JSON document instead of the table.
+// ablation experiments, training curves and the mode probabilities' fit as commands. Each
+// prints a table, writes DIR/<name>.json (and an SVG plot DIR/<name>.svg where it draws
+// one), and with --json prints the JSON document instead of the table.
 #include "commands.h"
 #include "evaluation.h"
 #include "model_args.h"
