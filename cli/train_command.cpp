@@ -368,30 +368,61 @@ std::optional<double> validation_min_fde6(const json& entry) {
   return sum / samples;
 }
 
-// The training side's targets in initial-speed bands (pipeline/training_domain.h), recorded
-// in the split summary (so in the log and the model's notes): `prime eval` then says where
-// the samples it scores lie outside what the model learned from. Counted again from the
-// scenes, since a cached example keeps no state estimate; cheap beside the feature pass.
+// The training side's targets' initial speeds (pipeline/training_domain.h), from the scenes
+// of --data at params' sample settings, since a cached example keeps no state estimate;
+// cheap beside the feature pass.
 template <class Example>
-void record_training_domain(const ParsedArgs& args, const ParamSet& params, Split<Example>& parts) {
+pipeline::SampleSpeeds training_speeds(const ParsedArgs& args, const ParamSet& params, const std::vector<Example>& train) {
   pipeline::SampleKeys keys;
   std::set<std::string> scenes;
-  for (const Example& ex : parts.train) {
+  for (const Example& ex : train) {
     keys.insert({ex.scene_id, ex.target_id, ex.t0});
     scenes.insert(ex.scene_id);
   }
   pipeline::SampleFilter filter;
   filter.scenes.assign(scenes.begin(), scenes.end());
-  pipeline::SpeedBandCounts counts{};
+  pipeline::SampleSpeeds speeds;
   if (!scenes.empty())
-    for (const auto& root : split_list(args.require("data"))) {
-      const pipeline::SpeedBandCounts c = pipeline::count_speed_bands(
-          index_or_fail(root), filter, SampleSettings::from(params), KalmanSettings::from(params), &keys);
-      for (std::size_t b = 0; b < counts.size(); ++b) counts[b] += c[b];
-    }
+    for (const auto& root : split_list(args.require("data")))
+      speeds.merge(pipeline::initial_speeds(index_or_fail(root), filter, SampleSettings::from(params),
+                                            KalmanSettings::from(params), &keys));
+  return speeds;
+}
+
+// Recorded in the split summary (so in the log and the model's notes): `prime eval` then says
+// where the samples it scores lie outside what the model learned from.
+template <class Example>
+void record_training_domain(const pipeline::SampleSpeeds& speeds, Split<Example>& parts) {
   parts.summary["training_domain"] = {
-      {"speed_bands", pipeline::speed_band_counts_json(counts)},
+      {"speed_bands", pipeline::speed_band_counts_json(pipeline::count_bands(speeds))},
       {"of", "the training samples at this run's setting: the target's estimated speed at t0 (the generator's state)"}};
+}
+
+// train.speed_balance: every training sample's loss weight from its initial-speed band
+// (balancing_weights over the bands of all of parts.train, mixed-in settings included); a
+// sample whose speed is unknown is a band of its own. The weight of each band goes in the
+// summary.
+template <class Example>
+void weigh_by_speed_band(const pipeline::SampleSpeeds& speeds, double power, Split<Example>& parts) {
+  if (power <= 0.0) return;
+  constexpr std::size_t unknown = pipeline::kSpeedBands;
+  std::vector<std::size_t> band;
+  for (const Example& ex : parts.train) {
+    const auto it = speeds.find({ex.scene_id, ex.target_id, ex.t0});
+    band.push_back(it == speeds.end() ? unknown : pipeline::speed_band(it->second));
+  }
+  const std::vector<float> weight = balancing_weights(band, power);
+  json per_band = json::object();
+  for (std::size_t i = 0; i < parts.train.size(); ++i) {
+    parts.train[i].weight = weight[i];
+    const std::string label = band[i] == unknown ? std::string("unknown") : pipeline::speed_band_label(band[i]);
+    per_band[label] = {{"samples", per_band.contains(label) ? per_band[label]["samples"].get<std::size_t>() + 1 : 1},
+                       {"weight", weight[i]}};
+  }
+  parts.summary["loss_weights"] = {
+      {"by", "the target's initial-speed band (train.speed_balance " + json(power).dump() +
+                 "): weight = samples of the band ^ -train.speed_balance, mean 1 over the training samples"},
+      {"bands", per_band}};
 }
 
 // The shared training run: resume from the checkpoint, then per epoch train (the learning
@@ -657,7 +688,8 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
   const std::size_t other_grid = primary.other_grid;
   const json cache_log = primary.cache_log;
   Split<TrainingExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
-  record_training_domain(args, run.params, parts);
+  pipeline::SampleSpeeds speeds = training_speeds(args, run.params, parts.train);
+  record_training_domain(speeds, parts);
   // --mix-settings: the training side of other settings' samples joins this one's (the
   // network reads sequences of any length); validation, the chosen epoch and the model's
   // recorded setting stay --setting's. Their validation side is dropped, so no validation
@@ -682,8 +714,10 @@ int train_prime(const ParsedArgs& args, const RunContext& run) {
     if (!run.quiet)
       std::cerr << "train: + " << extra_parts.train.size() << " training samples at " << ModelSetting::requested(params).describe()
                 << " (--mix-settings; their " << extra_parts.val.size() << " validation samples left out)\n";
+    if (settings.train.speed_balance > 0.0) speeds.merge(training_speeds(args, params, extra_parts.train));
     for (auto& ex : extra_parts.train) parts.train.push_back(std::move(ex));
   }
+  weigh_by_speed_band(speeds, settings.train.speed_balance, parts);
 
   // --init-from: fine-tune another model's weights (same architecture, or one that adds
   // zero-started parts such as model.candidate_summary; any setting). The network reads
@@ -773,7 +807,9 @@ int train_regressor(const ParsedArgs& args, const RunContext& run) {
     std::cerr << "train: " << other_shape << " samples skipped: their history or horizon has another number of steps than "
               << rs.history_steps << " + " << rs.future_steps << "\n";
   Split<RegressorExample> parts = split_examples(pass, settings.train.val_fraction, settings.train.seed, run.split);
-  record_training_domain(args, run.params, parts);
+  const pipeline::SampleSpeeds speeds = training_speeds(args, run.params, parts.train);
+  record_training_domain(speeds, parts);
+  weigh_by_speed_band(speeds, settings.train.speed_balance, parts);
 
   Regressor model(rs, settings.model, settings.train.seed);
   model.set_trained_setting(ModelSetting::requested(run.params));

@@ -39,19 +39,31 @@ SpeedBandCounts speed_band_counts_from_json(const json& j, const std::string& wh
   return counts;
 }
 
-SpeedBandCounts count_speed_bands(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& samples,
-                                  const KalmanSettings& kalman, const SampleKeys* only) {
-  SpeedBandCounts counts{};
+SampleSpeeds initial_speeds(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& samples,
+                            const KalmanSettings& kalman, const SampleKeys* only) {
+  SampleSpeeds speeds;
   for_each_sample(
       index, filter, samples,
       [&](const Scene& scene, const PredictionSample& sample, std::size_t) {
-        if (only && !only->count({scene.id, sample.target_id, sample.t0})) return;
+        SampleKey key{scene.id, sample.target_id, sample.t0};
+        if (only && !only->count(key)) return;
         const Track* target = scene.find_track(sample.target_id);
         if (!target) return;
-        ++counts[speed_band(estimate_state(*target, sample.first_step(), sample.t0, scene.dt, kalman).speed)];
+        speeds[std::move(key)] = estimate_state(*target, sample.first_step(), sample.t0, scene.dt, kalman).speed;
       },
       "training speeds", {}, false);
+  return speeds;
+}
+
+SpeedBandCounts count_bands(const SampleSpeeds& speeds) {
+  SpeedBandCounts counts{};
+  for (const auto& [key, speed] : speeds) ++counts[speed_band(speed)];
   return counts;
+}
+
+SpeedBandCounts count_speed_bands(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& samples,
+                                  const KalmanSettings& kalman, const SampleKeys* only) {
+  return count_bands(initial_speeds(index, filter, samples, kalman, only));
 }
 
 json compare_speed_bands(const SpeedBandCounts& training, const SpeedBandCounts& scored) {

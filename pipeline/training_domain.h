@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstddef>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
@@ -34,11 +35,17 @@ nlohmann::json speed_band_counts_json(const SpeedBandCounts& counts);
 SpeedBandCounts speed_band_counts_from_json(const nlohmann::json& j, const std::string& where);
 
 // The samples a model trained on, identified as a run's records are.
-using SampleKeys = std::set<std::tuple<std::string, std::string, std::size_t>>;  // scene, target, t0
+using SampleKey = std::tuple<std::string, std::string, std::size_t>;  // scene, target, t0
+using SampleKeys = std::set<SampleKey>;
 
-// The bands of the targets' estimated speed at t0 (estimate_state, as the generator's
-// state) over the samples of `filter` in `index`; where `only` is given, over those of its
-// samples only.
+// The targets' estimated speed at t0 (estimate_state, as the generator's state) of the
+// samples of `filter` in `index`; where `only` is given, of those of its samples only.
+using SampleSpeeds = std::map<SampleKey, double>;
+SampleSpeeds initial_speeds(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& samples,
+                            const KalmanSettings& kalman, const SampleKeys* only = nullptr);
+SpeedBandCounts count_bands(const SampleSpeeds& speeds);
+
+// count_bands(initial_speeds(...)).
 SpeedBandCounts count_speed_bands(const io::DatasetIndex& index, const SampleFilter& filter, const SampleSettings& samples,
                                   const KalmanSettings& kalman, const SampleKeys* only = nullptr);
 

@@ -101,6 +101,7 @@ struct RegressorExample {
   RegressorFeatures features;
   std::vector<float> truth;               // [T_F, 2], features' frame
   std::vector<std::uint8_t> truth_valid;  // [T_F]
+  float weight = 1.0f;  // share of the training loss, as TrainingExample::weight
   std::size_t future_steps() const { return truth_valid.size(); }
 };
 

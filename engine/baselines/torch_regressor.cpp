@@ -422,7 +422,10 @@ EpochStats RegressorTrainer::train_epoch(const std::vector<RegressorExample>& tr
       for (const auto& ex : augmented) features.push_back(&ex.features), examples.push_back(&ex);
       const BatchInputs in = collate(features, rs, inputs);
       const auto [positions, logits] = net->forward(in.history, in.paths, in.path_mask);
-      const torch::Tensor loss = wta_loss(positions, logits, examples, rs, inputs).total.sum();
+      std::vector<float> weight;
+      for (const RegressorExample* ex : examples) weight.push_back(ex->weight);
+      const torch::Tensor w = torch::from_blob(weight.data(), {static_cast<int64_t>(weight.size())}, torch::kFloat32).clone();
+      const torch::Tensor loss = (wta_loss(positions, logits, examples, rs, inputs).total * w).sum();
       (loss / static_cast<double>(last - first)).backward();
       loss_sum += loss.item<double>();
       stats.samples += m1 - m0;

@@ -43,6 +43,7 @@ std::vector<ParamBinding<TrainSettings>> train_bindings() {
       {"train.drop_rate_max", &S::drop_rate_max, 0.0, 0.95, 0.05, "1", "Per-sample drop rate drawn uniformly from [0, this]"},
       {"train.max_candidates", &S::max_candidates, 0.0, 100000.0, 1.0, "count", "Candidates kept per training sample, for speed (0: all)"},
       {"train.keep_nearest", &S::keep_nearest, 1.0, 10000.0, 1.0, "count", "Of the kept candidates, this many nearest the ground truth are always in (more than a few leaves a density cue that only training has)"},
+      {"train.speed_balance", &S::speed_balance, 0.0, 1.0, 0.05, "1", "Training loss weight of a sample: (training samples in its band of initial speed)^-this, mean 1; 0 weighs all alike, 1 gives each speed band equal weight"},
       {"train.val_fraction", &S::val_fraction, 0.0, 0.9, 0.01, "1", "Share of scenes held out for validation, per source (real, synthetic)"},
       {"train.seed", &S::seed, 0.0, 1e9, 1.0, "count", "Seed of initialisation, split, shuffling and augmentation"},
       {"train.keep_best", &S::keep_best, 0, 1, 1, "bool", "The model file holds the validated epoch with the lowest validation minFDE6 (0: the last epoch)"},

@@ -61,6 +61,10 @@ struct TrainSettings {
   // sees the whole kept set, and a complete neighbourhood of the truth amid a thin uniform
   // draw is a density cue that exists only in training (validation scores every candidate).
   std::size_t keep_nearest = 1;
+  // Training loss weight of a sample: (samples of its initial-speed band)^-speed_balance,
+  // mean 1 (balancing_weights). 0 weighs all alike; the freeway windows that dominate the
+  // real data then leave slow starts and turns little of the gradient.
+  double speed_balance = 0.0;
   double val_fraction = 0.15;        // share of scenes (per source) held out for validation
   std::uint64_t seed = 1;
   bool keep_best = true;             // the model file holds the best-validated epoch, not the last

@@ -268,6 +268,9 @@ EpochStats Trainer::train_epoch(const std::vector<TrainingExample>& train, std::
         if (s.drop_augmentation) drop_track_points(p.features, s.drop_rate_max * unit(rng), rng);
         scale_features(p.features, s.scale_min + (s.scale_max - s.scale_min) * unit(rng));
         p.labels = soft_labels(dist, impl_->tau_for(ex.features));
+        // A weighted sample's cross-entropy is its labels' times the weight.
+        if (ex.weight != 1.0f)
+          for (float& l : p.labels) l *= ex.weight;
         stats.candidates += keep.size();
         prepared.push_back(std::move(p));
       }

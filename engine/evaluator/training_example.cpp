@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <stdexcept>
 
 namespace prime {
 
@@ -59,6 +61,18 @@ std::optional<TrainingExample> make_training_example(const Scene& scene, const P
     ex.distance[n] = static_cast<float>(dist);
   }
   return ex;
+}
+
+std::vector<float> balancing_weights(const std::vector<std::size_t>& group, double power) {
+  if (!(power >= 0.0)) throw std::invalid_argument("balancing_weights: power must be at least 0");
+  std::map<std::size_t, std::size_t> size;
+  for (std::size_t g : group) ++size[g];
+  std::vector<double> raw(group.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < group.size(); ++i) sum += raw[i] = std::pow(static_cast<double>(size[group[i]]), -power);
+  std::vector<float> out(group.size());
+  for (std::size_t i = 0; i < group.size(); ++i) out[i] = static_cast<float>(raw[i] * static_cast<double>(group.size()) / sum);
+  return out;
 }
 
 std::vector<float> soft_labels(const std::vector<float>& distance, double tau) {

@@ -22,7 +22,18 @@ struct TrainingExample {
   std::vector<float> distance;
   std::vector<float> truth;               // [T_F, 2], features' frame
   std::vector<std::uint8_t> truth_valid;  // [T_F]
+  // The sample's share of the training loss (mean 1 over a training set): 1 unless the run
+  // evens out kinds of motion (train.speed_balance, balancing_weights). Not cached: the
+  // feature cache keeps what the generator made, the weights are the run's choice.
+  float weight = 1.0f;
 };
+
+// Loss weights that even out groups of unequal size: a sample in a group of n samples weighs
+// n^-power, scaled so the weights average 1 over all samples. power 0 weighs every sample
+// alike; power 1 gives every group the same total weight. Few samples of a kind of motion
+// (cars pulling away, among thousands of freeway windows) then still shape the gradient.
+// group[i] is sample i's group, any labels; throws std::invalid_argument on a negative power.
+std::vector<float> balancing_weights(const std::vector<std::size_t>& group, double power);
 
 // Empty when the set has no scored candidate or the truth is missing at the final step.
 std::optional<TrainingExample> make_training_example(const Scene& scene, const PredictionSample& sample,

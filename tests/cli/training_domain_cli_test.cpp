@@ -59,6 +59,7 @@ TEST(PrimeTrainTrainingDomain, TheModelRecordsItsTrainingSamplesSpeedsAndEvalRea
   ASSERT_GT(train_samples, 0u);
   // Every training sample in exactly one band; the validation side in none.
   EXPECT_EQ(band_sum(split["training_domain"].at("speed_bands")), train_samples);
+  EXPECT_FALSE(split.contains("loss_weights")) << "train.speed_balance is 0 by default: every sample weighs 1";
 
   const json r = eval_json("--data " + kSamples + " --model " + model.string() +
                            " --param model.hidden=16 --param model.conv_channels=8 --param model.mlp_hidden=32"
@@ -71,6 +72,34 @@ TEST(PrimeTrainTrainingDomain, TheModelRecordsItsTrainingSamplesSpeedsAndEvalRea
   for (const auto& [band, g] : r.at("by_speed").items()) scored += g.at("samples").get<std::size_t>();
   EXPECT_EQ(scored, r.at("samples").get<std::size_t>());
   EXPECT_EQ(r["training_domain"].at("scored_samples").get<std::size_t>(), scored);
+}
+
+// train.speed_balance 1: every speed band of the training side carries the same share of
+// the loss, the weights average 1, and the model's notes say so per band.
+TEST(PrimeTrainTrainingDomain, SpeedBalanceOneGivesEveryBandTheSameShareOfTheLoss) {
+  const fs::path dir = scratch_dir("speed_balance");
+  const fs::path model = dir / "tiny.pt";
+  const CliRun trained = run_prime("train --data " + kSamples + " --out " + model.string() + " --log " +
+                                   (dir / "log.json").string() + kTiny + " --param train.speed_balance=1");
+  ASSERT_EQ(trained.status, 0) << trained.err;
+  const json split = model_header(model).at("notes").at("split");
+  ASSERT_TRUE(split.contains("loss_weights")) << split.dump(1);
+  const json& bands = split["loss_weights"].at("bands");
+  ASSERT_GE(bands.size(), 2u) << "the sample scenes hold targets of more than one speed band: " << bands.dump();
+  std::size_t samples = 0;
+  double weighted = 0.0, first_share = -1.0;
+  for (const auto& [band, b] : bands.items()) {
+    const auto n = b.at("samples").get<std::size_t>();
+    const double share = static_cast<double>(n) * b.at("weight").get<double>();
+    samples += n;
+    weighted += share;
+    if (first_share < 0) first_share = share;
+    EXPECT_NEAR(share, first_share, 1e-4 * first_share) << band;
+    // A recorded band count is the training-domain count of that band.
+    EXPECT_EQ(n, split.at("training_domain").at("speed_bands").at(band).get<std::size_t>()) << band;
+  }
+  EXPECT_EQ(samples, band_sum(split["training_domain"]["speed_bands"]));
+  EXPECT_NEAR(weighted, static_cast<double>(samples), 1e-3 * static_cast<double>(samples));
 }
 
 // The shipped av2 model was trained on freeway and AV2 windows (the only recordings long

@@ -51,6 +51,26 @@ TEST(EvaluatorLabels, SubsamplingKeepsTheNearestCandidates) {
   EXPECT_EQ(training_candidates(distance, 0, 8, rng).size(), 500u);
 }
 
+// Three samples of one kind and one of another: with power 1 each kind carries half the
+// loss (2/3 each against 2), with power 0 all weigh 1; always mean 1.
+TEST(EvaluatorBalancingWeights, EachGroupWeighsItsSizeToMinusThePowerMeanOne) {
+  const std::vector<std::size_t> group = {7, 7, 3, 7};
+  const std::vector<float> even = balancing_weights(group, 1.0);
+  ASSERT_EQ(even.size(), 4u);
+  EXPECT_NEAR(even[0], 2.0 / 3.0, 1e-6);
+  EXPECT_NEAR(even[1], 2.0 / 3.0, 1e-6);
+  EXPECT_NEAR(even[2], 2.0, 1e-6);
+  EXPECT_NEAR(even[3], 2.0 / 3.0, 1e-6);
+  for (float w : balancing_weights(group, 0.0)) EXPECT_FLOAT_EQ(w, 1.0f);
+  // Power 1/2: 3^-1/2 and 1, scaled by 4 / (3 * 3^-1/2 + 1) = 4 / 2.732.
+  const std::vector<float> half = balancing_weights(group, 0.5);
+  EXPECT_NEAR(half[0], 4.0 / (std::sqrt(3.0) * (std::sqrt(3.0) + 1.0)), 1e-6);
+  EXPECT_NEAR(half[2], 4.0 / (std::sqrt(3.0) + 1.0), 1e-6);
+  EXPECT_NEAR(half[0] * 3 + half[2], 4.0, 1e-5);
+  EXPECT_TRUE(balancing_weights({}, 0.5).empty());
+  EXPECT_THROW(balancing_weights(group, -0.5), std::invalid_argument);
+}
+
 TEST(EvaluatorNms, EndpointsStayApartUnlessFewerThanKRemain) {
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 200; ++trial) {

@@ -183,6 +183,32 @@ TEST(RegressorTraining, AFewEpochsOverfitAHandfulOfSamplesDeterministically) {
   expect_same_forecast(a.predict(s.scene, s.sample, s.set), b.predict(s.scene, s.sample, s.set));
 }
 
+// As PRIME's trainer: a sample's weight is its share of the WTA loss.
+TEST(RegressorTraining, ASamplesLossWeightScalesItsShareOfTheLoss) {
+  const ModelSettings inputs = testing::tiny_model();
+  const auto examples = regressor_examples(inputs, 4);
+  ASSERT_EQ(examples.size(), 4u);
+  TrainSettings ts;
+  ts.batch = 4;  // one optimizer step
+  const auto& s = testing::sample_scenes().front();
+  const auto epoch_loss = [&](float weight, Forecast* after) {
+    std::vector<RegressorExample> weighted = examples;
+    for (auto& ex : weighted) ex.weight = weight;
+    Regressor model(tiny_regressor(), inputs, 4);
+    RegressorTrainer trainer(model, ts);
+    const double loss = trainer.train_epoch(weighted, 0).loss;
+    if (after) *after = model.predict(s.scene, s.sample, s.set);
+    return loss;
+  };
+  const Forecast untrained = Regressor(tiny_regressor(), inputs, 4).predict(s.scene, s.sample, s.set);
+  Forecast after_zero;
+  EXPECT_EQ(epoch_loss(0.0f, &after_zero), 0.0);
+  expect_same_forecast(after_zero, untrained);
+  const double one = epoch_loss(1.0f, nullptr);
+  EXPECT_GT(one, 0.0);
+  EXPECT_NEAR(epoch_loss(2.0f, nullptr), 2.0 * one, 1e-4 * one);
+}
+
 // Largest mean distance to the truth of any mode on any of the examples after overfitting
 // them with the given relaxation.
 double worst_mode_ade_after_training(double relaxed_wta) {

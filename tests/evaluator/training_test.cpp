@@ -66,6 +66,34 @@ TEST(EvaluatorTraining, SameSeedSameWeights) {
   EXPECT_EQ(a.score(f), b.score(f));
 }
 
+// A sample's weight is its share of the loss: weight 0 teaches nothing (Adam moves no
+// weight on a zero gradient), weight 2 doubles the loss of one batch before any step.
+TEST(EvaluatorTraining, ASamplesLossWeightScalesItsShareOfTheLoss) {
+  const ModelSettings model_settings = testing::tiny_model();
+  auto examples = testing::examples_for(model_settings);
+  examples.resize(std::min<std::size_t>(examples.size(), 6));
+  ASSERT_GE(examples.size(), 2u);
+  TrainSettings ts;
+  ts.batch = examples.size();  // one optimizer step, after every loss is taken
+  ts.max_candidates = 32;
+  const SampleFeatures& f = examples.front().features;
+  const auto epoch_loss = [&](float weight, std::vector<float>* scores_after) {
+    std::vector<TrainingExample> weighted = examples;
+    for (auto& ex : weighted) ex.weight = weight;
+    Evaluator model(model_settings, 3);
+    Trainer trainer(model, ts);
+    const double loss = trainer.train_epoch(weighted, 0).loss;
+    if (scores_after) *scores_after = model.score(f);
+    return loss;
+  };
+  std::vector<float> untrained = Evaluator(model_settings, 3).score(f), after_zero, after_one;
+  EXPECT_EQ(epoch_loss(0.0f, &after_zero), 0.0);
+  EXPECT_EQ(after_zero, untrained);
+  const double one = epoch_loss(1.0f, &after_one);
+  EXPECT_NE(after_one, untrained);
+  EXPECT_NEAR(epoch_loss(2.0f, nullptr), 2.0 * one, 1e-4 * one);
+}
+
 // Dist sums a sample's future steps, so the label temperature of a 3 s sample in a run whose
 // train.tau was chosen for 6 s is half of it: av2's tau 20 is av1's default 10.
 TEST(EvaluatorTraining, TheLabelTemperatureScalesWithTheSamplesFutureSteps) {
