@@ -43,18 +43,23 @@ void print_method_tables(const json& report, const std::vector<std::string>& met
                   100 * r["infeasible"].get<double>());
     }
   }
-  // Every recording source apart (pipeline::dataset_source): MR6 and minFDE per method.
-  if (report.contains("by_dataset") && report["by_dataset"].size() > 1) {
-    std::printf("\nper source: samples, oracle MR, then per method MR6 / minFDE6 / MR1 / minFDE1 / infeasible\n");
-    for (const auto& [dataset, g] : report["by_dataset"].items()) {
-      std::printf("  %-20s %6zu %6.3f\n", dataset.c_str(), g["samples"].get<std::size_t>(), g["oracle_MR"].get<double>());
+  // Every recording source apart (pipeline::dataset_source), then pooled by dataset where a
+  // dataset has several sources: MR6 and minFDE per method.
+  const auto print_groups = [&](const char* key, const char* title) {
+    std::printf("\n%s: samples, oracle MR, then per method MR6 / minFDE6 / MR1 / minFDE1 / infeasible\n", title);
+    for (const auto& [name, g] : report[key].items()) {
+      std::printf("  %-20s %6zu %6.3f\n", name.c_str(), g["samples"].get<std::size_t>(), g["oracle_MR"].get<double>());
       for (const std::string& m : methods) {
         const json& r = g["methods"][m];
         std::printf("    %-10s %6.3f %8.3f %6.3f %8.3f %7.2f%%\n", m.c_str(), r["MR6"].get<double>(), r["minFDE6"].get<double>(),
                     r["MR1"].get<double>(), r["minFDE1"].get<double>(), 100 * r["infeasible"].get<double>());
       }
     }
-  }
+  };
+  if (report.contains("by_dataset") && report["by_dataset"].size() > 1) print_groups("by_dataset", "per source");
+  if (report.contains("by_family") && report["by_family"].size() > 1 &&
+      report["by_family"].size() < report["by_dataset"].size())
+    print_groups("by_family", "per dataset (its sources pooled)");
   // By the target's initial speed, beside the model's training samples where the report knows them.
   if (report.contains("by_speed") && !report["by_speed"].empty()) {
     const json& domain = report.value("training_domain", json::object());

@@ -16,4 +16,6 @@ std::string dataset_source(const Scene& scene) {
   return to_string(scene.source.format);
 }
 
+std::string dataset_family(const std::string& source) { return source.substr(0, source.find('-')); }
+
 }  // namespace prime::pipeline

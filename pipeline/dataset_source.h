@@ -12,4 +12,9 @@ namespace prime::pipeline {
 // "commonroad-germany", otherwise the scene's format ("interaction", "synthetic", ...).
 std::string dataset_source(const Scene& scene);
 
+// The dataset a source belongs to, as papers report them: the source's name up to its first
+// '-' ("ngsim-lankershim" -> "ngsim", "av2-sensor" -> "av2"), the whole name otherwise. One
+// location of a dataset can be a dozen windows of one platoon; the dataset pools them.
+std::string dataset_family(const std::string& source);
+
 }  // namespace prime::pipeline

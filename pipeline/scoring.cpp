@@ -170,7 +170,7 @@ json group_json(const GroupTotals& g, const std::vector<std::string>& methods) {
 
 json summarize_records(const std::vector<json>& records, const std::vector<std::string>& methods) {
   GroupTotals all;
-  std::map<std::string, GroupTotals> by_source, by_dataset;
+  std::map<std::string, GroupTotals> by_source, by_dataset, by_family;
   std::array<GroupTotals, kSpeedBands> by_speed;
   std::size_t fallbacks = 0, imported_missing = 0, without_truth = 0;
   json fallbacks_by_method = json::object(), failed = json::array();
@@ -186,7 +186,9 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
       const std::string source = r.at("source").get<std::string>();
       add_record(all, r, methods);
       add_record(by_source[source], r, methods);
-      add_record(by_dataset[r.value("dataset", source)], r, methods);  // records written before "dataset": their source
+      const std::string dataset = r.value("dataset", source);  // records written before "dataset": their source
+      add_record(by_dataset[dataset], r, methods);
+      add_record(by_family[dataset_family(dataset)], r, methods);
       if (r.contains("initial_speed_mps"))  // records written before it: in no band
         add_record(by_speed[speed_band(r.at("initial_speed_mps").get<double>())], r, methods);
       fallbacks += r.at("prime_fallback").get<bool>();
@@ -210,6 +212,8 @@ json summarize_records(const std::vector<json>& records, const std::vector<std::
   for (const auto& [source, g] : by_source) out["by_source"][source] = group_json(g, methods);
   out["by_dataset"] = json::object();
   for (const auto& [dataset, g] : by_dataset) out["by_dataset"][dataset] = group_json(g, methods);
+  out["by_family"] = json::object();
+  for (const auto& [family, g] : by_family) out["by_family"][family] = group_json(g, methods);
   out["by_speed"] = json::object();  // the bands that hold samples (an empty one has no rates)
   for (std::size_t b = 0; b < kSpeedBands; ++b)
     if (by_speed[b].samples) out["by_speed"][speed_band_label(b)] = group_json(by_speed[b], methods);

@@ -95,9 +95,25 @@ TEST(EvalReport, EveryRecordingSourceIsReportedApart) {
   EXPECT_DOUBLE_EQ(r["by_dataset"]["ngsim-us101"]["methods"]["prime"]["minFDE6"].get<double>(), 2.0);  // (1 + 3) / 2
   EXPECT_EQ(r["by_dataset"]["interaction"]["samples"], 1);
   EXPECT_DOUBLE_EQ(r["by_dataset"]["interaction"]["methods"]["prime"]["MR6"].get<double>(), 1.0);
+  // Pooled by dataset: one NGSIM location of two samples and another of one.
+  records[2]["dataset"] = "ngsim-lankershim";
+  const json pooled = summarize_records(records, {"prime"});
+  ASSERT_EQ(pooled["by_family"].size(), 1u) << pooled["by_family"];
+  EXPECT_EQ(pooled["by_family"]["ngsim"]["samples"], 3);
+  EXPECT_DOUBLE_EQ(pooled["by_family"]["ngsim"]["methods"]["prime"]["minFDE6"].get<double>(), 6.5 / 3.0);  // (1 + 3 + 2.5) / 3
+  EXPECT_DOUBLE_EQ(pooled["by_family"]["ngsim"]["methods"]["prime"]["MR6"].get<double>(), 2.0 / 3.0);
+  EXPECT_EQ(pooled["by_dataset"].size(), 2u);
   // A record written before "dataset" existed counts under its real/synthetic source.
   records[2].erase("dataset");
   EXPECT_EQ(summarize_records(records, {"prime"})["by_dataset"]["real"]["samples"], 1);
+}
+
+TEST(DatasetSource, ADatasetIsItsSourcesNameUpToTheFirstDash) {
+  EXPECT_EQ(dataset_family("ngsim-lankershim"), "ngsim");
+  EXPECT_EQ(dataset_family("av2-sensor"), "av2");
+  EXPECT_EQ(dataset_family("commonroad-germany"), "commonroad");
+  EXPECT_EQ(dataset_family("interaction"), "interaction");
+  EXPECT_EQ(dataset_family(""), "");
 }
 
 TEST(DatasetSource, NamesTheRecordingAScenesComesFrom) {
