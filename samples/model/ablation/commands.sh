@@ -34,3 +34,10 @@ $P experiment ablation --data ../shared/data --split val \
   --out samples/model/ablation > samples/model/ablation/table.txt
 $P experiment curves --logs ablation/base_log.json,ablation/base_s2_log.json,ablation/f2f_log.json,ablation/sd_log.json,samples/model/training_log.json \
   --names Base,Base-seed2,+F2F,+SD,full --out samples/model/ablation
+# The same variants against Base instead of the full model (no full model in the list, so the
+# last one is the reference): samples/model/ablation/against_base/, scored 2026-12-17
+# 06:24-06:41 UTC on one core beside a training run (the models were in /work/trainrun/abl).
+mkdir -p samples/model/ablation/against_base
+$P experiment ablation --data ../shared/data --split val \
+  --models ablation/sd.pt,ablation/f2f.pt,ablation/base_s2.pt,ablation/base.pt \
+  --out samples/model/ablation/against_base > samples/model/ablation/against_base/table.txt
