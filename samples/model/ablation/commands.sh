@@ -36,7 +36,7 @@ $P experiment curves --logs ablation/base_log.json,ablation/base_s2_log.json,abl
   --names Base,Base-seed2,+F2F,+SD,full --out samples/model/ablation
 # The same variants against Base instead of the full model (no full model in the list, so the
 # last one is the reference): samples/model/ablation/against_base/, scored 2026-12-17
-# 06:24-06:41 UTC on one core beside a training run (the models were in /work/trainrun/abl).
+# about 06:20-06:41 UTC on one core beside a training run (the models were in /work/trainrun/abl).
 mkdir -p samples/model/ablation/against_base
 $P experiment ablation --data ../shared/data --split val \
   --models ablation/sd.pt,ablation/f2f.pt,ablation/base_s2.pt,ablation/base.pt \
