@@ -1,15 +1,24 @@
 // The runs tab: finished evaluation runs the server loaded (`prime serve --runs PATH`),
-// browsed without re-running them. A run's metadata, its headline table per source, one
-// histogram per method, and a sortable, filterable table of every sample, virtualised (only
-// the rows on screen exist; pages of rows come from /api/runs/{id}/samples as they scroll
-// in). A row opens its sample in the interactive view (through the URL hash, as a link
-// would) and shows, beside it, that run's predictions drawn with the live re-run's. Two runs
-// side by side give the regression view: the samples that got worse and better.
+// browsed without re-running them. A run's metadata, its headline table (per source,
+// recording, dataset or initial-speed band), one histogram per method, and a sortable,
+// filterable table of every sample, virtualised (only the rows on screen exist; pages of
+// rows come from /api/runs/{id}/samples as they scroll in). A row opens its sample in the
+// interactive view (through the URL hash, as a link would) and shows, beside it, that run's
+// predictions drawn with the live re-run's. Two runs side by side give the regression view:
+// the samples that got worse and better.
 import { getJson, postJson } from './api.js';
 
 const $ = (id) => document.getElementById(id);
 const ROW_HEIGHT = 22;
 const PAGE = 200;  // rows per request
+// The summary's groupings (pipeline/scoring.cpp): real / synthetic, every recording source,
+// the sources pooled by dataset, and the target's initial-speed bands in speed order.
+const HEADLINE_GROUPS = [
+  ['source', (s) => Object.entries(s.by_source || {}), 'source (real / synthetic)'],
+  ['recording', (s) => Object.entries(s.by_dataset || {}), 'recording'],
+  ['dataset', (s) => Object.entries(s.by_family || {}), 'dataset (its recordings pooled)'],
+  ['speed', (s) => Object.entries(s.by_speed || {}).sort((a, b) => parseFloat(a[0]) - parseFloat(b[0])), 'initial speed'],
+];
 const METHOD_COLOURS = ['#d62728', '#1f77b4', '#ff7f0e', '#9467bd', '#8c564b', '#17becf'];
 const IMPORTED_COLOUR = '#c2185b';  // imported predictions: their own colour everywhere
 const LIVE_COLOUR = '#2f6fde';
@@ -77,7 +86,12 @@ function buildPanel() {
   const meta = el('div', { id: 'runs-meta', class: 'runs-meta' });
   const body = el('div', { class: 'runs-body' });
   const left = el('div', { class: 'runs-left' });
-  left.append(el('h3', {}, 'Headline (per source)'), el('div', { id: 'runs-headline' }),
+  const groupSelect = el('select', { id: 'runs-group', 'aria-label': 'headline per' });
+  for (const [v, , label] of HEADLINE_GROUPS) groupSelect.append(el('option', { value: v }, label));
+  groupSelect.addEventListener('change', showHeadline);
+  const headlineTitle = el('h3', {}, 'Headline per ');
+  headlineTitle.append(groupSelect);
+  left.append(headlineTitle, el('div', { id: 'runs-headline' }),
     el('h3', {}, 'Histograms'), el('div', { id: 'runs-histograms' }),
     el('div', { id: 'runs-regression' }));
   const right = el('div', { class: 'runs-right' });
@@ -161,15 +175,18 @@ function showMeta() {
 
 function showHeadline() {
   const s = runs.detail.summary;
-  const groups = [['all', s], ...Object.entries(s.by_source || {})];
-  const cols = ['minADE6', 'minFDE6', 'MR6', 'p_minFDE6', 'brier_minFDE6', 'MR1', 'infeasible'];
+  const choice = $('runs-group').value;
+  const [, groupsOf] = HEADLINE_GROUPS.find(([v]) => v === choice) || HEADLINE_GROUPS[0];
+  const groups = [['all', s], ...groupsOf(s)];
+  const cols = ['minADE6', 'minFDE6', 'MR6', 'p_minFDE6', 'brier_minFDE6', 'MR1', 'minFDE1', 'infeasible'];
   const t = el('table', { class: 'runs-headline' });
+  t.dataset.group = choice;
   const h = t.insertRow();
-  for (const c of ['source', 'n', 'method', ...cols]) h.append(el('th', {}, c));
+  for (const c of [choice, 'n', 'method', ...cols]) h.append(el('th', {}, c));
   for (const [name, g] of groups) {
     for (const m of runs.current.methods) {
       const tr = t.insertRow();
-      tr.dataset.source = name;
+      tr.dataset.group = name;
       tr.dataset.method = m;
       tr.insertCell().textContent = name;
       tr.insertCell().textContent = g.samples;

@@ -4,7 +4,8 @@
 // PRIME's minFDE6 (worst first) shows the same top rows and numbers as the merged records
 // (`prime eval --merge R --per-sample`), and that clicking the worst row opens that sample in
 // the interactive view with the run's numbers beside the live re-run. Prints how long the
-// opening took (no assertion on time). Saves a screenshot.
+// opening took (no assertion on time), and that the headline per initial-speed band counts
+// the records that start in each band. Saves a screenshot.
 //
 // usage: node runs_browser_test.mjs PRIME_EXE SOURCE_DIR ARTIFACT_DIR
 // exit 0: passed, 1: failed, 77: skipped (no Chromium or no playwright-core).
@@ -82,6 +83,28 @@ try {
     for (const [k, v] of Object.entries(records[i].methods.prime))
       if (api[i].metrics.prime[k] !== v) fail(`API row ${i} prime.${k} = ${api[i].metrics.prime[k]}, record ${v}`);
   console.log(`table: top ${top} rows equal the merged records (worst minFDE6 ${records[0].methods.prime.minFDE6})`);
+
+  // The headline per initial-speed band: each band's rows count the merged records whose
+  // target starts in it (pipeline/training_domain.h's edges) and give their mean MR6.
+  await page.selectOption('#runs-group', 'speed');
+  await page.waitForSelector('.runs-headline[data-group=speed]');
+  const bandOf = (v) => [3, 6, 10, 20].filter((edge) => v >= edge).length;
+  const bandRows = await page.$$eval('.runs-headline tr[data-method=prime]', (rows) => rows
+    .map((r) => ({ group: r.dataset.group, cells: [...r.children].map((c) => c.textContent) })));
+  const bands = bandRows.filter((r) => r.group !== 'all');
+  if (bands.length < 2) fail(`the headline per initial speed has ${bands.length} bands: ${JSON.stringify(bandRows)}`);
+  let lastEdge = -1;
+  for (const row of bands) {
+    const low = parseFloat(row.group);
+    if (!(low > lastEdge)) fail(`bands out of speed order: ${bands.map((b) => b.group).join(', ')}`);
+    lastEdge = low;
+    const inBand = records.filter((r) => bandOf(r.initial_speed_mps) === bandOf(low));
+    if (Number(row.cells[1]) !== inBand.length) fail(`band ${row.group}: n ${row.cells[1]}, ${inBand.length} records start in it`);
+    const mr6 = inBand.reduce((sum, r) => sum + r.methods.prime.MR6, 0) / inBand.length;
+    if (Math.abs(Number(row.cells[5]) - mr6) > 5e-4) fail(`band ${row.group}: MR6 ${row.cells[5]}, records ${mr6}`);
+  }
+  console.log(`headline per initial speed: ${bands.map((b) => `${b.group} n=${b.cells[1]}`).join(', ')}`);
+  await page.selectOption('#runs-group', 'source');
 
   // The worst row opens in the interactive view, the run's numbers beside the live re-run.
   const worst = records[0];
