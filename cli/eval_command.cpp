@@ -86,17 +86,7 @@ json report_json(const json& run, const json& summary, const std::string& shard)
   json out{{"data", run["data"]}, {"model", run["model"]}, {"shard", shard}, {"setting", run["setting"]}};
   if (!run["regressor"].is_null()) out["regressor_model"] = run["regressor"];
   out.update(summary);
-  const json training = run.value("training_speed_bands", json{{"unknown", "not recorded in this run"}});
-  if (training.contains("speed_bands")) {
-    SpeedBandCounts scored{};
-    for (std::size_t b = 0; b < kSpeedBands; ++b)
-      if (summary["by_speed"].contains(speed_band_label(b)))
-        scored[b] = summary["by_speed"][speed_band_label(b)]["samples"].get<std::size_t>();
-    out["training_domain"] = compare_speed_bands(speed_band_counts_from_json(training["speed_bands"], "run"), scored);
-    out["training_domain"]["from"] = training["from"];
-  } else {
-    out["training_domain"] = training;
-  }
+  out["training_domain"] = run_training_domain(run, summary);
   return out;
 }
 

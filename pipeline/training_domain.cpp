@@ -98,4 +98,18 @@ json compare_speed_bands(const SpeedBandCounts& training, const SpeedBandCounts&
   return out;
 }
 
+json run_training_domain(const json& run_header, const json& summary) {
+  const json training = run_header.is_object() && run_header.contains("training_speed_bands")
+                            ? run_header["training_speed_bands"]
+                            : json{{"unknown", "not recorded in this run"}};
+  if (!training.is_object() || !training.contains("speed_bands")) return training;
+  SpeedBandCounts scored{};
+  const json by_speed = summary.value("by_speed", json::object());
+  for (std::size_t b = 0; b < kSpeedBands; ++b)
+    if (by_speed.contains(speed_band_label(b))) scored[b] = by_speed[speed_band_label(b)].at("samples").get<std::size_t>();
+  json out = compare_speed_bands(speed_band_counts_from_json(training["speed_bands"], "run training_speed_bands"), scored);
+  out["from"] = training.value("from", json(nullptr));
+  return out;
+}
+
 }  // namespace prime::pipeline

@@ -62,4 +62,10 @@ constexpr std::size_t kMinTrainingSamples = 100;
 // one sentence naming the under-represented bands, or null}.
 nlohmann::json compare_speed_bands(const SpeedBandCounts& training, const SpeedBandCounts& scored);
 
+// A run's training_domain: compare_speed_bands of the training counts its header records
+// (`training_speed_bands`: {speed_bands, from}, as `prime eval` writes it) against the scored
+// samples of its summary's by_speed, with `from`; the header's {unknown: why} where it
+// records none (a --per-sample file has no header: "not recorded in this run").
+nlohmann::json run_training_domain(const nlohmann::json& run_header, const nlohmann::json& summary);
+
 }  // namespace prime::pipeline

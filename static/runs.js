@@ -179,10 +179,14 @@ function showHeadline() {
   const [, groupsOf] = HEADLINE_GROUPS.find(([v]) => v === choice) || HEADLINE_GROUPS[0];
   const groups = [['all', s], ...groupsOf(s)];
   const cols = ['minADE6', 'minFDE6', 'MR6', 'p_minFDE6', 'brier_minFDE6', 'MR1', 'minFDE1', 'infeasible'];
+  // Per speed band, the share of the model's training samples in it (where the run knows
+  // them): a band the model hardly saw explains its misses there (pipeline/training_domain.h).
+  const domain = s.training_domain || {};
+  const training = new Map((choice === 'speed' ? domain.bands || [] : []).map((b) => [b.band, b]));
   const t = el('table', { class: 'runs-headline' });
   t.dataset.group = choice;
   const h = t.insertRow();
-  for (const c of [choice, 'n', 'method', ...cols]) h.append(el('th', {}, c));
+  for (const c of [choice, 'n', 'method', ...cols, ...(choice === 'speed' ? ['training share'] : [])]) h.append(el('th', {}, c));
   for (const [name, g] of groups) {
     for (const m of runs.current.methods) {
       const tr = t.insertRow();
@@ -196,9 +200,18 @@ function showHeadline() {
         const v = g.methods[m][c];
         Object.assign(tr.insertCell(), { className: 'num', textContent: c === 'infeasible' ? `${(100 * v).toFixed(2)} %` : fmt(v) });
       }
+      if (choice === 'speed') {
+        const b = training.get(name);
+        const cell = tr.insertCell();
+        cell.className = 'num';
+        cell.dataset.training = b ? b.training_samples : '';
+        cell.textContent = b ? `${(100 * b.training_share).toFixed(1)} % (${b.training_samples})${b.under_represented ? ' (!)' : ''}` : '?';
+      }
     }
   }
-  $('runs-headline').replaceChildren(t);
+  const note = choice !== 'speed' ? ''
+    : domain.warning || (domain.unknown ? `the model's training samples per band: unknown (${domain.unknown})` : '');
+  $('runs-headline').replaceChildren(t, ...(note ? [el('p', { class: domain.warning ? 'runs-warn' : 'muted', id: 'runs-domain-note' }, note)] : []));
 }
 
 async function showHistograms() {

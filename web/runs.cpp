@@ -3,6 +3,7 @@
 #include "pipeline/run_records.h"
 #include "pipeline/sample_selection.h"
 #include "pipeline/scoring.h"
+#include "pipeline/training_domain.h"
 
 #include <algorithm>
 #include <charconv>
@@ -239,6 +240,7 @@ RunIndex::RunIndex(const RunOptions& options, const ParamSet& params) {
     run->id = id;
     try {
       run->summary = pipeline::summarize_records(rr.records, rr.methods);
+      run->summary["training_domain"] = pipeline::run_training_domain(rr.run, run->summary);
     } catch (const std::exception& e) {
       throw std::runtime_error(path + ": " + e.what());
     }

@@ -73,3 +73,37 @@ TEST(TrainingDomain, ABandIsUnderRepresentedWhereManyScoredSamplesMeetFewTrainin
 }
 
 }  // namespace
+
+namespace {
+
+// A run's header records its model's training counts; its summary, the scored samples' bands.
+TEST(TrainingDomain, ARunsHeaderAndSummaryGiveItsTrainingDomainOrSayWhyNot) {
+  // As read from a shard's header line (counts parse as unsigned, as a written file gives them).
+  const json header = json::parse(R"({"training_speed_bands": {"from": "recorded in m.pt", "speed_bands":
+      {"0-3 m/s": 1, "3-6 m/s": 0, "6-10 m/s": 0, "10-20 m/s": 150, "20+ m/s": 0}}})");
+  const json summary = json::parse(R"({"by_speed": {"0-3 m/s": {"samples": 5}, "10-20 m/s": {"samples": 5}}})");
+  const json d = run_training_domain(header, summary);
+  EXPECT_EQ(d.at("from"), "recorded in m.pt");
+  EXPECT_EQ(d.at("training_samples"), 151);
+  EXPECT_EQ(d.at("scored_samples"), 10);
+  ASSERT_EQ(d.at("bands").size(), kSpeedBands);
+  EXPECT_TRUE(d["bands"][0].at("under_represented").get<bool>());   // half the scored, 1 trained
+  EXPECT_FALSE(d["bands"][3].at("under_represented").get<bool>());  // 150 trained, at least 100
+  EXPECT_TRUE(d.at("warning").is_string());
+  // No header (a --per-sample file), or one without counts: the reason, as the header gives it.
+  EXPECT_EQ(run_training_domain(json(nullptr), summary).at("unknown"), "not recorded in this run");
+  const json why = {{"training_speed_bands", {{"unknown", "none of its training scenes is in --data"}}}};
+  EXPECT_EQ(run_training_domain(why, summary).at("unknown"), "none of its training scenes is in --data");
+  // A damaged header is named.
+  json bad = header;
+  bad["training_speed_bands"]["speed_bands"].erase("3-6 m/s");
+  try {
+    run_training_domain(bad, summary);
+    ADD_FAILURE() << "a header without the 3-6 m/s count was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("run training_speed_bands"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("3-6 m/s"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
