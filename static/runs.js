@@ -181,7 +181,7 @@ function showHeadline() {
   const cols = ['minADE6', 'minFDE6', 'MR6', 'p_minFDE6', 'brier_minFDE6', 'MR1', 'minFDE1', 'infeasible'];
   // Per speed band, the share of the model's training samples in it (where the run knows
   // them): a band the model hardly saw explains its misses there (pipeline/training_domain.h).
-  const domain = s.training_domain || {};
+  const domain = runs.detail.training_domain || {};
   const training = new Map((choice === 'speed' ? domain.bands || [] : []).map((b) => [b.band, b]));
   const t = el('table', { class: 'runs-headline' });
   t.dataset.group = choice;

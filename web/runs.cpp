@@ -124,6 +124,7 @@ struct RunIndex::Loaded {
   pipeline::RunRecords records;
   json listing;  // the /api/runs entry
   json summary;  // headline tables
+  json training_domain;  // the model's training samples per speed band beside the scored ones
   json tunables = json::object();
   std::vector<Row> rows;  // the scored records
   std::map<std::string, std::size_t> by_key;  // key -> rows index
@@ -240,7 +241,7 @@ RunIndex::RunIndex(const RunOptions& options, const ParamSet& params) {
     run->id = id;
     try {
       run->summary = pipeline::summarize_records(rr.records, rr.methods);
-      run->summary["training_domain"] = pipeline::run_training_domain(rr.run, run->summary);
+      run->training_domain = pipeline::run_training_domain(rr.run, run->summary);
     } catch (const std::exception& e) {
       throw std::runtime_error(path + ": " + e.what());
     }
@@ -342,6 +343,7 @@ json RunIndex::run(const std::string& id) const {
   json out = r.listing;
   out["tunables"] = r.tunables;
   out["summary"] = r.summary;
+  out["training_domain"] = r.training_domain;
   out["metrics"] = metric_names();
   return out;
 }

@@ -106,7 +106,7 @@ try {
   // Beside each band, the model's training share; this run was made on data without the
   // model's training scenes, so the page says it does not know, and why.
   const domainNote = await page.textContent('#runs-domain-note');
-  const detail = await page.evaluate(async () => (await (await fetch('/api/runs/R')).json()).summary.training_domain);
+  const detail = await page.evaluate(async () => (await (await fetch('/api/runs/R')).json()).training_domain);
   if (!detail.unknown || !domainNote.includes(detail.unknown)) fail(`training-domain note '${domainNote}', the run's ${JSON.stringify(detail)}`);
   if (bands.some((b) => b.cells[b.cells.length - 1] !== '?')) fail(`a band shows a training share the run does not know: ${JSON.stringify(bands)}`);
   console.log(`headline per initial speed: ${bands.map((b) => `${b.group} n=${b.cells[1]}`).join(', ')}; ${domainNote}`);

@@ -84,6 +84,8 @@ TEST(RunsApi, ListsEachRunWithItsMetadata) {
   EXPECT_EQ(runs[1]["params"], json({{"sampling.offset_count", 3.0}}));
   const json one = fixture().server->get("/api/runs/base").json();
   EXPECT_EQ(one["summary"], pipeline::summarize_records(fixture().base.records, {"cv", "ranker"}));
+  // Its header records no model's training samples (no model ran): the detail says so.
+  EXPECT_EQ(one["training_domain"], json({{"unknown", "not recorded in this run"}}));
 }
 
 TEST(RunsApi, SortedByAMetricTheTableHoldsTheFilesNumbers) {
