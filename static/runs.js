@@ -186,7 +186,8 @@ function showHeadline() {
   const t = el('table', { class: 'runs-headline' });
   t.dataset.group = choice;
   const h = t.insertRow();
-  for (const c of [choice, 'n', 'method', ...cols, ...(choice === 'speed' ? ['training share'] : [])]) h.append(el('th', {}, c));
+  // The training share next to n, where it is seen without scrolling the metrics.
+  for (const c of [choice, 'n', ...(choice === 'speed' ? ['training share'] : []), 'method', ...cols]) h.append(el('th', {}, c));
   for (const [name, g] of groups) {
     for (const m of runs.current.methods) {
       const tr = t.insertRow();
@@ -194,18 +195,18 @@ function showHeadline() {
       tr.dataset.method = m;
       tr.insertCell().textContent = name;
       tr.insertCell().textContent = g.samples;
+      if (choice === 'speed') {
+        const b = name === 'all' && domain.bands ? { training_share: 1, training_samples: domain.training_samples } : training.get(name);
+        const cell = tr.insertCell();
+        cell.className = 'num';
+        cell.dataset.training = b ? b.training_samples : '';
+        cell.textContent = b ? `${(100 * b.training_share).toFixed(1)} % (${b.training_samples})${b.under_represented ? ' (!)' : ''}` : '?';
+      }
       const mc = tr.insertCell();
       mc.append(el('span', { class: 'swatch', style: `background:${methodColour(runs.current, m)}` }), m);
       for (const c of cols) {
         const v = g.methods[m][c];
         Object.assign(tr.insertCell(), { className: 'num', textContent: c === 'infeasible' ? `${(100 * v).toFixed(2)} %` : fmt(v) });
-      }
-      if (choice === 'speed') {
-        const b = training.get(name);
-        const cell = tr.insertCell();
-        cell.className = 'num';
-        cell.dataset.training = b ? b.training_samples : '';
-        cell.textContent = b ? `${(100 * b.training_share).toFixed(1)} % (${b.training_samples})${b.under_represented ? ' (!)' : ''}` : '?';
       }
     }
   }

@@ -101,14 +101,15 @@ try {
     const inBand = records.filter((r) => bandOf(r.initial_speed_mps) === bandOf(low));
     if (Number(row.cells[1]) !== inBand.length) fail(`band ${row.group}: n ${row.cells[1]}, ${inBand.length} records start in it`);
     const mr6 = inBand.reduce((sum, r) => sum + r.methods.prime.MR6, 0) / inBand.length;
-    if (Math.abs(Number(row.cells[5]) - mr6) > 5e-4) fail(`band ${row.group}: MR6 ${row.cells[5]}, records ${mr6}`);
+    // Columns: band, n, training share, method, minADE6, minFDE6, MR6, ...
+    if (Math.abs(Number(row.cells[6]) - mr6) > 5e-4) fail(`band ${row.group}: MR6 ${row.cells[6]}, records ${mr6}`);
   }
   // Beside each band, the model's training share; this run was made on data without the
   // model's training scenes, so the page says it does not know, and why.
   const domainNote = await page.textContent('#runs-domain-note');
   const detail = await page.evaluate(async () => (await (await fetch('/api/runs/R')).json()).training_domain);
   if (!detail.unknown || !domainNote.includes(detail.unknown)) fail(`training-domain note '${domainNote}', the run's ${JSON.stringify(detail)}`);
-  if (bands.some((b) => b.cells[b.cells.length - 1] !== '?')) fail(`a band shows a training share the run does not know: ${JSON.stringify(bands)}`);
+  if (bands.some((b) => b.cells[2] !== '?')) fail(`a band shows a training share the run does not know: ${JSON.stringify(bands)}`);
   console.log(`headline per initial speed: ${bands.map((b) => `${b.group} n=${b.cells[1]}`).join(', ')}; ${domainNote}`);
   await page.selectOption('#runs-group', 'source');
 
