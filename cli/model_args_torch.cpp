@@ -67,12 +67,8 @@ Evaluator load_one_model(const std::string& path, const ParamSet& params) {
   ParamSet merged(ModelSettings::param_specs());
   for (const auto& [name, value] : expected.values()) merged.set(name, params.is_default(name) ? value : params.get(name));
   expected = ModelSettings::from(merged);
-  const auto diff = architecture_differences(model.settings(), expected);
-  if (!diff.empty()) {
-    std::string why;
-    for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
-    throw ModelFileError("model file " + path + " has another architecture: " + why);
-  }
+  const std::string why = architecture_difference_text(model.settings(), expected);
+  if (!why.empty()) throw ModelFileError("model file " + path + " has another architecture: " + why);
   return model;
 }
 }  // namespace

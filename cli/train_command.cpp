@@ -412,17 +412,19 @@ void weigh_by_speed_band(const pipeline::SampleSpeeds& speeds, double power, Spl
     band.push_back(it == speeds.end() ? unknown : pipeline::speed_band(it->second));
   }
   const std::vector<float> weight = balancing_weights(band, power);
-  json per_band = json::object();
+  std::map<std::size_t, std::pair<std::size_t, float>> per_band;  // band -> samples, their weight
   for (std::size_t i = 0; i < parts.train.size(); ++i) {
     parts.train[i].weight = weight[i];
-    const std::string label = band[i] == unknown ? std::string("unknown") : pipeline::speed_band_label(band[i]);
-    per_band[label] = {{"samples", per_band.contains(label) ? per_band[label]["samples"].get<std::size_t>() + 1 : 1},
-                       {"weight", weight[i]}};
+    per_band[band[i]] = {per_band[band[i]].first + 1, weight[i]};
   }
+  json bands = json::object();
+  for (const auto& [b, entry] : per_band)
+    bands[b == unknown ? std::string("unknown") : pipeline::speed_band_label(b)] = {{"samples", entry.first},
+                                                                                   {"weight", entry.second}};
   parts.summary["loss_weights"] = {
       {"by", "the target's initial-speed band (train.speed_balance " + json(power).dump() +
                  "): weight = samples of the band ^ -train.speed_balance, mean 1 over the training samples"},
-      {"bands", per_band}};
+      {"bands", bands}};
 }
 
 // The shared training run: resume from the checkpoint, then per epoch train (the learning

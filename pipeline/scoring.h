@@ -41,6 +41,7 @@ nlohmann::json evaluate_sample(const Scene& scene, const PredictionSample& sampl
 // reason}], "methods": {NAME: {minADE1, minFDE1, MR1, minADE6, minFDE6, p_minADE6,
 // p_minFDE6, brier_minFDE6, MR6, infeasible}}, "by_source": {"real"|"synthetic":
 // {"samples", "oracle_MR", "methods"}}, "by_dataset": {dataset_source(): the same},
+// "by_family": {dataset_family() of those: the same, a dataset's sources pooled},
 // "by_speed": {speed_band_label(): the same, over the samples whose target's estimated
 // speed at t0 ("initial_speed_mps" in the record) falls in that band; bands without
 // samples left out}} with rates as fractions. Throws std::runtime_error naming the record

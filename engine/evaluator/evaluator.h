@@ -24,6 +24,8 @@ class ModelFileError : public std::runtime_error {
 
 // "model.hidden: file 128, expected 64" for every architecture tunable that differs.
 std::vector<std::string> architecture_differences(const ModelSettings& file, const ModelSettings& expected);
+// The same joined by "; " for a message; empty where the architectures are the same.
+std::string architecture_difference_text(const ModelSettings& file, const ModelSettings& expected);
 
 // Thread safety: a const Evaluator may be shared by any number of threads; score,
 // score_batch and predict run the network in inference mode and change nothing (the web

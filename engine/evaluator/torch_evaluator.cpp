@@ -28,6 +28,12 @@ std::vector<std::string> architecture_differences(const ModelSettings& file, con
   return out;
 }
 
+std::string architecture_difference_text(const ModelSettings& file, const ModelSettings& expected) {
+  std::string why;
+  for (const auto& d : architecture_differences(file, expected)) why += (why.empty() ? "" : "; ") + d;
+  return why;
+}
+
 namespace evaluator_detail {
 
 std::string settings_json(const ModelSettings& settings) {
@@ -148,12 +154,9 @@ Evaluator Evaluator::ensemble(std::vector<Evaluator> members, const std::vector<
   for (std::size_t i = 1; i < members.size(); ++i) {
     Evaluator& m = members[i];
     if (m.members() != 1) throw ModelFileError("ensemble member " + names[i] + " is itself an ensemble: list its members");
-    const auto diff = architecture_differences(m.settings(), out.settings());
-    if (!diff.empty()) {
-      std::string why;
-      for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
+    const std::string why = architecture_difference_text(m.settings(), out.settings());
+    if (!why.empty())
       throw ModelFileError("ensemble member " + names[i] + " has another architecture than " + names[0] + ": " + why);
-    }
     if (!same_setting(m.trained_setting(), out.trained_setting()))
       throw ModelFileError("ensemble member " + names[i] + " was trained for " + m.trained_setting().describe() + ", " +
                            names[0] + " for " + out.trained_setting().describe() + ": every member must share one setting");
@@ -192,11 +195,8 @@ Evaluator Evaluator::load(const std::string& path) {
 namespace {
 // ModelFileError naming each tunable of the file's that differs from expected.
 void require_architecture(const ModelSettings& file, const ModelSettings& expected, const std::string& path) {
-  const auto diff = architecture_differences(file, expected);
-  if (diff.empty()) return;
-  std::string why;
-  for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
-  throw ModelFileError("model file " + path + " has another architecture: " + why);
+  const std::string why = architecture_difference_text(file, expected);
+  if (!why.empty()) throw ModelFileError("model file " + path + " has another architecture: " + why);
 }
 }  // namespace
 

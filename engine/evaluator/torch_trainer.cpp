@@ -412,12 +412,8 @@ Trainer::Resumed Trainer::load_checkpoint(const std::string& path) {
   const ModelContainer c = read_model_container(path, kCheckpointTag);
   const nlohmann::json header = nlohmann::json::parse(c.header_json);
   const ModelSettings file = evaluator_detail::settings_from_json(header.at("model").dump(), path);
-  const auto diff = architecture_differences(file, impl_->model.settings());
-  if (!diff.empty()) {
-    std::string why;
-    for (const auto& d : diff) why += (why.empty() ? "" : "; ") + d;
-    throw ModelFileError("checkpoint " + path + " has another architecture: " + why);
-  }
+  const std::string why = architecture_difference_text(file, impl_->model.settings());
+  if (!why.empty()) throw ModelFileError("checkpoint " + path + " has another architecture: " + why);
   evaluator_detail::restore_training_state(*impl_->model.impl().net, impl_->optimizer, c.payload, path);
   return {header.at("epochs_done").get<std::size_t>(), header.at("log").dump()};
 }
